@@ -20,6 +20,7 @@ pub struct RunArgs {
     pub check: bool,
     pub quiet: bool,
     pub shard: Option<(u64, u64)>,
+    pub max_run_wall_s: Option<f64>,
 }
 
 /// Parses `I/N`.
@@ -59,10 +60,11 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
     let abs = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { cwd.join(p) };
     let (exe, disp, out) = (exe.display().to_string(), abs(&a.dispersions).display().to_string(), abs(&a.out).display().to_string());
     let scenario = a.scenario.as_ref().map(|s| format!(" {}", abs(s).display())).unwrap_or_default();
+    let wall = a.max_run_wall_s.map(|w| format!(" --max-run-wall-s {w}")).unwrap_or_default();
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display())).map_err(output)?;
     let array = format!(
-        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output={out}/slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --quiet\n",
-        last = a.shards - 1, cpus = a.cpus_per_task, out = out, exe = exe, scenario = scenario, disp = disp, runs = a.runs, seed = a.seed, batch = a.batch_size, shards = a.shards
+        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output={out}/slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\"{wall} --quiet\n",
+        last = a.shards - 1, cpus = a.cpus_per_task, out = out, exe = exe, scenario = scenario, disp = disp, runs = a.runs, seed = a.seed, batch = a.batch_size, shards = a.shards, wall = wall
     );
     let merge = format!(
         "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output={out}/slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
@@ -93,6 +95,7 @@ pub struct SlurmArgs {
     pub shards: u64,
     pub cpus_per_task: usize,
     pub out: PathBuf,
+    pub max_run_wall_s: Option<f64>,
 }
 
 fn requirement_failure(e: anyhow::Error) -> Failure {
@@ -150,7 +153,8 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         std::fs::remove_dir_all(&a.out).with_context(|| format!("removing {}", a.out.display())).map_err(output)?;
     }
     // an existing directory with the same campaign is resumed; another campaign is refused
-    let campaign = Campaign::new(&source, Some(&disp));
+    let mut campaign = Campaign::new(&source, Some(&disp));
+    campaign.set_max_run_wall_s(a.max_run_wall_s).map_err(|e| input(anyhow!(e)))?;
     let settings = Settings { seed: a.seed, runs: a.runs, batch_size: a.batch_size, threads: a.threads, shard: a.shard };
     let mut rep = Reporter { quiet: a.quiet, tty: std::io::stderr().is_terminal(), last_line: Instant::now() };
     let manifest = campaign.run(&settings, &a.out, &mut |p| rep.report(p)).map_err(|e| match e {
@@ -224,7 +228,9 @@ pub fn replay(dir: &Path, run: u64, out: Option<PathBuf>, history_rate: f64, qui
     if !same("scenario_sha256", &source.text) || disp.as_ref().is_some_and(|d| !same("dispersions_sha256", &d.text)) {
         return Err(input(anyhow!("the scenario or dispersion file changed since the campaign ran (SHA-256 differs from manifest.json)")));
     }
-    let campaign = Campaign::new(&source, disp.as_ref());
+    let mut campaign = Campaign::new(&source, disp.as_ref());
+    // the campaign's wall-clock limit, if any, so that a run that hit it fails again here
+    campaign.set_max_run_wall_s(m["max_run_wall_s"].as_f64()).map_err(|e| input(anyhow!(e)))?;
     let start = Instant::now();
     let record = campaign.run_one(seed, run, Some(history_rate));
     let wall = start.elapsed().as_secs_f64();

@@ -112,6 +112,10 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Wall-clock limit per run, s: a run over it becomes a failed row (recorded in the
+        /// manifest; replay reruns under it).
+        #[arg(long)]
+        max_run_wall_s: Option<f64>,
     },
     /// Check that the part files of a (sharded) campaign cover every run exactly once, and write
     /// its manifest.
@@ -132,6 +136,9 @@ enum Command {
         /// Campaign directory on the shared file system (scripts are written there too).
         #[arg(long, default_value = "out/campaign")]
         out: PathBuf,
+        /// Wall-clock limit per run, s, passed to every shard.
+        #[arg(long)]
+        max_run_wall_s: Option<f64>,
     },
     /// Check a campaign directory against its scenario's requirements.
     Check {
@@ -182,7 +189,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Sim { scenario, out, history_rate, quiet } => run_sim(&scenario, &out, history_rate, quiet),
         Command::Validate { scenario } => validate(&scenario),
-        Command::Run { campaign: c, threads, out, shard, force, check, quiet } => campaign::run(campaign::RunArgs {
+        Command::Run { campaign: c, threads, out, shard, force, check, quiet, max_run_wall_s } => campaign::run(campaign::RunArgs {
             scenario: c.scenario,
             dispersions: c.dispersions,
             runs: c.runs,
@@ -194,9 +201,10 @@ fn main() -> ExitCode {
             check,
             quiet,
             shard,
+            max_run_wall_s,
         }),
         Command::Merge { dir } => campaign::merge(&dir),
-        Command::Slurm { campaign: c, shards, cpus_per_task, out } => campaign::slurm(&campaign::SlurmArgs {
+        Command::Slurm { campaign: c, shards, cpus_per_task, out, max_run_wall_s } => campaign::slurm(&campaign::SlurmArgs {
             scenario: c.scenario,
             dispersions: c.dispersions,
             runs: c.runs,
@@ -205,6 +213,7 @@ fn main() -> ExitCode {
             shards,
             cpus_per_task,
             out,
+            max_run_wall_s,
         }),
         Command::Check { dir } => campaign::check(&dir),
         Command::Replay { dir, run, out, history_rate, quiet } => campaign::replay(&dir, run, out, history_rate, quiet),

@@ -95,6 +95,7 @@ pub struct Campaign<'a> {
     inputs: Vec<String>,
     columns: Vec<ColumnSpec>,
     panic_at: Option<u64>,
+    max_run_wall_s: Option<f64>,
 }
 
 /// Writes JSON to a hidden temporary name beside `path`, then renames it into place, so a reader
@@ -118,12 +119,25 @@ impl<'a> Campaign<'a> {
     pub fn new(source: &'a ScenarioSource, dispersions: Option<&'a DispersionFile>) -> Self {
         let inputs = dispersions.map(|d| d.input_names()).unwrap_or_default();
         let columns = schema::columns(&source.base().scenario, &inputs);
-        Campaign { source, dispersions, inputs, columns, panic_at: None }
+        Campaign { source, dispersions, inputs, columns, panic_at: None, max_run_wall_s: None }
     }
 
     /// Fault injection for tests: run `index` panics inside the simulation step.
     pub fn inject_panic_at(&mut self, index: u64) {
         self.panic_at = Some(index);
+    }
+
+    /// Caps every run's wall-clock time (`canopy run --max-run-wall-s`); a run over it becomes a
+    /// failed row naming the limit and the simulated time reached. Recorded in the manifest, and
+    /// replay reruns under the same limit. The scenario's `limits.max_wall_s` applies as well.
+    pub fn set_max_run_wall_s(&mut self, limit_s: Option<f64>) -> Result<(), CampaignError> {
+        if let Some(w) = limit_s {
+            if !(w > 0.0 && w.is_finite()) {
+                return Err(CampaignError::Settings(format!("the wall-clock limit per run must be > 0 s, got {w}")));
+            }
+        }
+        self.max_run_wall_s = limit_s;
+        Ok(())
     }
 
     /// The summary columns, in file order.
@@ -154,6 +168,9 @@ impl<'a> Campaign<'a> {
             let inject = self.panic_at == Some(index);
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 let mut sim = Simulation::new(sc).map_err(|e| e.to_string())?;
+                if let Some(w) = self.max_run_wall_s {
+                    sim.set_wall_limit(w);
+                }
                 if let Some(hz) = history_hz {
                     sim.record_history(hz);
                 }
@@ -257,6 +274,7 @@ impl<'a> Campaign<'a> {
                 "dispersions_file": self.dispersions.map(|d| d.file.display().to_string()),
                 "shard": settings.shard.map(|(i, n)| json!({"index": i, "count": n})),
                 "threads": pool.current_num_threads(),
+                "max_run_wall_s": self.max_run_wall_s,
                 "started_utc": started,
                 "finished_utc": if complete { Some(time::now_rfc3339()) } else { None },
                 "wall_time_s": clock.elapsed().as_secs_f64(),

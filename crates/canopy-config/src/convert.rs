@@ -419,6 +419,8 @@ fn convert(ctx: &Ctx, raw: &RawScenario) -> R<Scenario> {
             final_time_s: l.final_time_s.unwrap_or(d.final_time_s),
             max_steps: l.max_steps.unwrap_or(d.max_steps),
             event_time_tolerance_s: l.event_time_tolerance_s.unwrap_or(d.event_time_tolerance_s),
+            max_time_s: l.max_time_s,
+            max_wall_s: l.max_wall_s,
         };
         sc.start_time_s = ctx.fin("limits.start_time_s", l.start_time_s.unwrap_or(0.0))?;
     }

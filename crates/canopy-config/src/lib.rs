@@ -74,18 +74,48 @@ pub fn load_source(path: &Path) -> Result<ScenarioSource, ConfigError> {
     ScenarioSource::new(&text, path)
 }
 
-/// Reads a text file with the size and encoding checks every input gets.
+/// Reads a text file with the size and encoding checks every input gets. Only regular files
+/// are read (a FIFO or `/dev/zero` named as a table would block or never end), and never more
+/// than [`MAX_FILE_BYTES`] + 1 bytes whatever the file system says its size is.
 pub fn read_text(path: &Path) -> Result<String, ConfigError> {
+    use std::io::Read;
     let fail = |message: String| ConfigError { file: path.to_path_buf(), line: 0, column: 0, path: String::new(), message };
     let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(fail("cannot read: not a regular file".into()));
+    }
     if meta.len() > MAX_FILE_BYTES {
         return Err(fail(format!("file is {} bytes, more than the {} accepted", meta.len(), MAX_FILE_BYTES)));
     }
-    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read: {e}")))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(format!("cannot read: {e}")))?;
+    decode_text(bytes, path)
+}
+
+/// Checks bytes read from `file` (or received in memory) as scenario or dispersion text: at
+/// most [`MAX_FILE_BYTES`], valid UTF-8; an encoding error is located at its line and column.
+pub fn decode_text(bytes: Vec<u8>, file: &Path) -> Result<String, ConfigError> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ConfigError {
+            file: file.to_path_buf(),
+            line: 0,
+            column: 0,
+            path: String::new(),
+            message: format!("more than the {MAX_FILE_BYTES} bytes accepted"),
+        });
+    }
     String::from_utf8(bytes).map_err(|e| {
         let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         let line = upto.iter().filter(|b| **b == b'\n').count() + 1;
         let col = upto.iter().rev().take_while(|b| **b != b'\n').count() + 1;
-        ConfigError { file: path.to_path_buf(), line, column: col, path: String::new(), message: "not valid UTF-8 text".into() }
+        ConfigError { file: file.to_path_buf(), line, column: col, path: String::new(), message: "not valid UTF-8 text".into() }
     })
+}
+
+/// Parses and validates a scenario held in memory (the fuzz and property tests' entry point);
+/// `file` names it in errors and anchors its CSV tables, exactly as [`load_scenario`] does.
+pub fn parse_scenario_bytes(bytes: &[u8], file: &Path) -> Result<LoadedScenario, ConfigError> {
+    let text = decode_text(bytes.to_vec(), file)?;
+    convert::parse_scenario(&text, file)
 }

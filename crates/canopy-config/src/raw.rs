@@ -502,4 +502,8 @@ pub struct RawLimits {
     pub event_time_tolerance_s: Option<f64>,
     #[serde(default)]
     pub start_time_s: Option<f64>,
+    #[serde(default)]
+    pub max_time_s: Option<f64>,
+    #[serde(default)]
+    pub max_wall_s: Option<f64>,
 }

@@ -47,6 +47,24 @@ fn ordered(lo_field: &str, lo: f64, hi_field: &str, hi: f64) -> Result<(), Field
     if lo < hi { Ok(()) } else { err(hi_field, format!("must be greater than {lo_field} ({lo}), got {hi}")) }
 }
 
+/// The mean of each component of a raw distribution (already validated), for refusing clip
+/// bounds that exclude it: such bounds clip nearly every draw to one edge, which is never
+/// what the file meant. None for the altitude profile (it takes no bounds).
+pub(crate) fn raw_mean(raw: &RawDistribution) -> Option<Vec<f64>> {
+    Some(match raw {
+        RawDistribution::Normal { mean, .. } | RawDistribution::TruncatedNormal { mean, .. } => vec![*mean],
+        RawDistribution::Uniform { min, max } => vec![0.5 * min + 0.5 * max],
+        RawDistribution::Lognormal { mu, sigma } => vec![(mu + 0.5 * sigma * sigma).exp()],
+        RawDistribution::Triangular { min, mode, max } => vec![(min + mode + max) / 3.0],
+        RawDistribution::Choice { values, weights } => {
+            let w = weights.clone().unwrap_or_else(|| vec![1.0; values.len()]);
+            vec![values.iter().zip(&w).map(|(v, w)| v * w).sum::<f64>() / w.iter().sum::<f64>()]
+        }
+        RawDistribution::MultivariateNormal { mean, .. } => mean.clone(),
+        RawDistribution::AltitudeProfile { .. } => return None,
+    })
+}
+
 impl Dist {
     /// Number of values one draw produces, when fixed by the distribution (multivariate size,
     /// altitude nodes); scalar distributions give one.

@@ -150,6 +150,14 @@ fn normalize(p: &Path) -> PathBuf {
     if out.is_empty() { PathBuf::from(".") } else { out.iter().collect() }
 }
 
+/// Parses and validates dispersion bytes held in memory (everything but the scenario paths,
+/// which [`DispersionFile::check_against`] checks); `file` names it in errors and anchors the
+/// relative scenario path. The fuzz and property tests' entry point.
+pub fn parse_dispersions_bytes(bytes: &[u8], file: &Path) -> Result<DispersionFile, ConfigError> {
+    let text = canopy_config::decode_text(bytes.to_vec(), file)?;
+    parse_dispersions(&text, file)
+}
+
 /// Parses and validates dispersion text (everything but the scenario paths); `file` names it in
 /// errors and anchors the relative scenario path.
 fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigError> {
@@ -224,6 +232,11 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
                 };
                 if lo.is_nan() || hi.is_nan() || !(lo < hi) {
                     return Err(d.err(&at, format!("bounds must be ordered [low, high] with low < high, got [{lo}, {hi}]")));
+                }
+                if let Some(mean) = dist::raw_mean(&p.distribution).and_then(|m| m.get(j).copied()) {
+                    if !(*lo <= mean && mean <= *hi) {
+                        return Err(d.err(&at, format!("bounds [{lo}, {hi}] exclude the distribution's mean {mean}; nearly every draw would be clipped to one bound")));
+                    }
                 }
             }
         }

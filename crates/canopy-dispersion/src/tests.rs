@@ -381,6 +381,19 @@ fn truncated_bounds_excluding_the_mean_are_refused() {
 }
 
 #[test]
+fn clip_bounds_excluding_the_mean_are_refused() {
+    let text = "scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1.0, sigma: 0.1}\n    bounds: [1.5, 2.0]\n";
+    let e = check_err(text);
+    assert_eq!(e.to_string(), "dispersions/x.yaml:6:13: parameters[0].bounds: bounds [1.5, 2] exclude the distribution's mean 1; nearly every draw would be clipped to one bound");
+    // per path for a multivariate entry: the second component's mean is outside its pair
+    let mv = "scenario: s.yaml\nparameters:\n  - path: [a.k, a.n]\n    apply: delta\n    distribution: {type: multivariate_normal, mean: [0.0, 3.0], covariance: [[1.0, 0.0], [0.0, 1.0]]}\n    bounds: [[-1.0, 1.0], [-1.0, 1.0]]\n";
+    let e = check_err(mv);
+    assert_eq!((e.path.as_str(), e.line, e.column), ("parameters[0].bounds[1]", 6, 27), "{e}");
+    // bounds around the mean are fine
+    parse(&text.replace("[1.5, 2.0]", "[0.8, 1.2]")).unwrap();
+}
+
+#[test]
 fn missing_path_is_located() {
     let text = "scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1.0, sigma: 0.1}\n  - path: a.nothere\n    apply: delta\n    distribution: {type: normal, mean: 0.0, sigma: 1.0}\n";
     let e = check_err(text);

@@ -23,6 +23,8 @@ pub enum StepFailure {
         t_s: f64,
         /// Step tried, s.
         h_s: f64,
+        /// State component with the largest scaled error at the last try.
+        worst: usize,
     },
     /// The new state or its error estimate was not finite.
     NonFinite {
@@ -175,9 +177,11 @@ impl Solver {
                     }
                     self.stats.rejected += 1;
                     let fac = (0.9 * err.powf(-0.2)).clamp(0.1, 1.0);
+                    let tried = h;
                     h *= fac;
                     if h < min_step_s {
-                        return Err(StepFailure::StepTooSmall { t_s: t, h_s: h });
+                        let worst = self.worst_component(y, f0, tried, y_new);
+                        return Err(StepFailure::StepTooSmall { t_s: t, h_s: h, worst });
                     }
                 }
             }
@@ -215,6 +219,21 @@ impl Solver {
             y_out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         self.stats.rhs_evals += 3;
+    }
+
+    /// The component with the largest scaled error of the step of `h` just tried (stages still
+    /// in `self.k`); computed only on failure, so the accepted path is untouched.
+    fn worst_component(&self, y: &[f64], f0: &[f64], h: f64, y_out: &[f64]) -> usize {
+        let [_, _, k3, k4, k5, k6, k7] = &self.k;
+        let mut worst = (0, -1.0);
+        for i in 0..y.len() {
+            let e = h * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let r = (e / (self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs()))).abs();
+            if r > worst.1 {
+                worst = (i, r);
+            }
+        }
+        worst.0
     }
 
     /// Dormand-Prince stages; returns the scaled error norm when `with_error`.

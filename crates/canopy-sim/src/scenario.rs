@@ -373,11 +373,17 @@ pub struct Limits {
     pub max_steps: usize,
     /// Width of the bracket to which events are located, s.
     pub event_time_tolerance_s: f64,
+    /// The run fails if it is still going at this simulated time, s (a descent that never
+    /// lands); `final_time_s` earlier than this ends the run normally instead.
+    pub max_time_s: Option<f64>,
+    /// The run fails after this much wall-clock time, s. The one limit that depends on the
+    /// machine: a run that hits it is not bit-reproducible (a replay fails again, elsewhere).
+    pub max_wall_s: Option<f64>,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { final_time_s: 1e4, max_steps: 5_000_000, event_time_tolerance_s: 1e-9 }
+        Limits { final_time_s: 1e4, max_steps: 5_000_000, event_time_tolerance_s: 1e-9, max_time_s: None, max_wall_s: None }
     }
 }
 
@@ -805,6 +811,17 @@ impl Scenario {
         positive("limits.event_time_tolerance_s".into(), self.limits.event_time_tolerance_s)?;
         if !(self.limits.final_time_s > self.start_time_s) {
             return Err(err("limits.final_time_s", "must be after the start time"));
+        }
+        if self.limits.max_steps == 0 {
+            return Err(err("limits.max_steps", "must be > 0"));
+        }
+        if let Some(t) = self.limits.max_time_s {
+            if !(t > self.start_time_s && t.is_finite()) {
+                return Err(err("limits.max_time_s", format!("must be a finite time after the start time, got {t}")));
+            }
+        }
+        if let Some(w) = self.limits.max_wall_s {
+            positive("limits.max_wall_s".into(), w)?;
         }
         Ok(())
     }

@@ -33,35 +33,69 @@ const BODY_SLOTS: usize = 13;
 /// Most lines one node may join (validated), so its balance needs no allocation.
 pub const MAX_NODE_LINES: usize = 16;
 
-/// Why a run failed.
+/// Why a run failed. Every numerical failure names the simulated time, the last event that
+/// fired before it (`after` reads "after event 'mortar' at t = 12.000000 s" or "before any
+/// event") and, where there is one, the body and quantity at fault.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum SimError {
     /// The scenario did not validate.
     #[error("invalid scenario: {0}")]
     Scenario(#[from] ScenarioError),
     /// A state component became NaN or infinite.
-    #[error("non-finite state at t = {time_s:.6} s: {what}")]
+    #[error("non-finite state at t = {time_s:.6} s: {what} ({after})")]
     NonFinite {
         /// Time, s.
         time_s: f64,
         /// Which body and quantity.
         what: String,
+        /// The last event before it.
+        after: String,
     },
     /// The adaptive step fell below its floor.
-    #[error("step size {step_s:e} s below the floor at t = {time_s:.6} s")]
+    #[error("step size {step_s:e} s below the floor of {floor_s:e} s at t = {time_s:.6} s, largest error in {what} ({after})")]
     StepTooSmall {
         /// Time, s.
         time_s: f64,
         /// Step tried, s.
         step_s: f64,
+        /// The floor (`integrator.min_step_s`), s.
+        floor_s: f64,
+        /// Body and quantity with the largest error estimate.
+        what: String,
+        /// The last event before it.
+        after: String,
     },
     /// The step count limit was reached.
-    #[error("step limit of {steps} reached at t = {time_s:.6} s")]
+    #[error("step limit of {steps} steps reached at t = {time_s:.6} s ({after})")]
     StepLimit {
         /// Time, s.
         time_s: f64,
         /// Steps taken.
         steps: usize,
+        /// The last event before it.
+        after: String,
+    },
+    /// The simulated-time limit (`limits.max_time_s`) was reached with the run still going.
+    #[error("simulated-time limit of {limit_s} s reached, still flying: {flying} ({after})")]
+    TimeLimit {
+        /// The limit, s.
+        limit_s: f64,
+        /// Bodies still in flight, with their altitude.
+        flying: String,
+        /// The last event before it.
+        after: String,
+    },
+    /// The wall-clock limit was reached (not bit-reproducible: it depends on the machine).
+    #[error("wall-clock limit of {limit_s} s reached at simulated t = {time_s:.6} s after {steps} steps ({after})")]
+    WallClock {
+        /// The limit, s.
+        limit_s: f64,
+        /// Simulated time reached, s.
+        time_s: f64,
+        /// Steps taken.
+        steps: usize,
+        /// The last event before it.
+        after: String,
     },
     /// An event's action could not be applied.
     #[error("event '{event}' at t = {time_s:.6} s: {message}")]
@@ -690,6 +724,8 @@ pub struct Simulation {
     history: Option<HistoryRec>,
     end: Option<EndReason>,
     steps: usize,
+    /// Wall-clock deadline and the limit it came from, s.
+    deadline: Option<(std::time::Instant, f64)>,
 }
 
 /// Centre-of-mass state implied by the structural-origin state and the centre of mass.
@@ -835,6 +871,7 @@ impl Simulation {
             history: None,
             end: None,
             steps: 0,
+            deadline: sc.limits.max_wall_s.map(|w| (std::time::Instant::now() + std::time::Duration::from_secs_f64(w), w)),
             y,
             rt,
             sc,
@@ -1428,9 +1465,31 @@ impl Simulation {
         }
     }
 
+    /// Caps the wall-clock time of this run at `limit_s` from now (the scenario's own
+    /// `limits.max_wall_s` still applies if it is shorter). Checked once per step.
+    pub fn set_wall_limit(&mut self, limit_s: f64) {
+        let limit_s = self.sc.limits.max_wall_s.map_or(limit_s, |w| w.min(limit_s));
+        self.deadline = Some((std::time::Instant::now() + std::time::Duration::from_secs_f64(limit_s), limit_s));
+    }
+
+    /// The last event fired, for failure messages.
+    fn after(&self) -> String {
+        match self.events.last() {
+            Some(e) => format!("after event '{}' at t = {:.6} s", e.name, e.time_s),
+            None => "before any event".into(),
+        }
+    }
+
     fn describe_non_finite(&self, y: &[f64]) -> String {
+        match y.iter().position(|v| !v.is_finite()) {
+            Some(i) => self.describe_component(i),
+            None => "state".into(),
+        }
+    }
+
+    /// Body (or node) and quantity of state slot `i`.
+    fn describe_component(&self, i: usize) -> String {
         let nb = self.sc.bodies.len();
-        let Some(i) = y.iter().position(|v| !v.is_finite()) else { return "state".into() };
         if i < nb * BODY_SLOTS {
             let what = match i % BODY_SLOTS {
                 0..=2 => "position",
@@ -1450,21 +1509,36 @@ impl Simulation {
             return Ok(StopReason::End(e.clone()));
         }
         if self.steps >= self.sc.limits.max_steps {
-            return Err(SimError::StepLimit { time_s: self.t, steps: self.steps });
+            return Err(SimError::StepLimit { time_s: self.t, steps: self.steps, after: self.after() });
         }
-        let t_final = self.sc.limits.final_time_s;
+        if let Some((deadline, limit_s)) = self.deadline {
+            if std::time::Instant::now() >= deadline {
+                return Err(SimError::WallClock { limit_s, time_s: self.t, steps: self.steps, after: self.after() });
+            }
+        }
+        let time_limit = self.sc.limits.max_time_s.filter(|m| *m <= self.sc.limits.final_time_s);
+        let t_final = time_limit.unwrap_or(self.sc.limits.final_time_s);
         let (t0, y0, f0) = (self.t, self.y.clone(), self.f.clone());
         let step = {
             let mut dynm = Dynamics { sc: &self.sc, rt: &self.rt, s: &mut self.s };
             self.solver.step(&mut dynm, t0, &y0, &f0, t_final, &mut self.y_new, &mut self.f_new)
         };
         let h = step.map_err(|e| match e {
-            StepFailure::StepTooSmall { t_s, h_s } => SimError::StepTooSmall { time_s: t_s, step_s: h_s },
-            StepFailure::NonFinite { t_s } => SimError::NonFinite { time_s: t_s, what: self.describe_non_finite(&self.y_new) },
+            StepFailure::StepTooSmall { t_s, h_s, worst } => SimError::StepTooSmall {
+                time_s: t_s,
+                step_s: h_s,
+                floor_s: match self.sc.method {
+                    Method::DormandPrince { min_step_s, .. } => min_step_s,
+                    Method::Rk4 { step_s } => step_s,
+                },
+                what: self.describe_component(worst),
+                after: self.after(),
+            },
+            StepFailure::NonFinite { t_s } => SimError::NonFinite { time_s: t_s, what: self.describe_non_finite(&self.y_new), after: self.after() },
         })?;
         self.steps += 1;
         if self.y_new.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite { time_s: t0 + h, what: self.describe_non_finite(&self.y_new) });
+            return Err(SimError::NonFinite { time_s: t0 + h, what: self.describe_non_finite(&self.y_new), after: self.after() });
         }
         let t1 = if t0 + h >= t_final { t_final } else { t0 + h };
         // earliest crossing among armed triggers
@@ -1508,6 +1582,13 @@ impl Simulation {
             reason = StopReason::EventFound(name);
         }
         if self.end.is_none() && self.t >= t_final {
+            if let Some(limit_s) = time_limit {
+                let flying: Vec<String> = (0..self.sc.bodies.len())
+                    .filter(|b| self.rt.bodies[*b].flying())
+                    .map(|b| format!("body '{}' at {:.1} m above ground", self.sc.bodies[b].name, self.s.bodies[b].alt_agl))
+                    .collect();
+                return Err(SimError::TimeLimit { limit_s, flying: flying.join(", "), after: self.after() });
+            }
             self.end = Some(EndReason::FinalTime);
         }
         if let Some(e) = &self.end {
