@@ -123,7 +123,7 @@ impl ScenarioSource {
         let csv = CsvCache::default();
         let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
         let ctx = Ctx { file, dir, index: &index, csv: &csv };
-        if text.trim().is_empty() {
+        if index.is_empty() {
             return Err(ctx.err("", "the file is empty; a scenario needs name, planet, atmosphere, parts and bodies"));
         }
         let serde_err = |e| crate::yaml_error(file, e);

@@ -10,6 +10,11 @@ use std::collections::HashMap;
 /// Most nesting accepted before a document is refused (protects the parser and the stack).
 pub const MAX_DEPTH: usize = 64;
 
+/// Most nodes a document may hold once its aliases are expanded. A scenario has a few thousand;
+/// a "billion laughs" document (anchors of anchors of lists) is refused at the alias that
+/// crosses this, before serde would expand it.
+pub const MAX_EXPANDED_NODES: u64 = 1_000_000;
+
 /// Line and column (1-based) of every node, by path (`a.b[2].c`).
 #[derive(Debug, Default, Clone)]
 pub struct PathIndex {
@@ -17,8 +22,16 @@ pub struct PathIndex {
 }
 
 enum Frame {
-    Map { path: String, key: Option<String> },
+    /// `keys`: each key seen so far with its location, to refuse duplicates where they are.
+    Map { path: String, key: Option<String>, keys: HashMap<String, (usize, usize)> },
     Seq { path: String, next: usize },
+}
+
+/// Expanded size bookkeeping of one open collection: its anchor id (0: none) and the nodes it
+/// holds so far with aliases counted at their full size.
+struct Size {
+    anchor: usize,
+    nodes: u64,
 }
 
 /// A syntax problem found while indexing.
@@ -28,8 +41,17 @@ pub struct IndexError {
     pub line: usize,
     /// Column (1-based).
     pub col: usize,
+    /// Field path of the node at fault for a refused structure (depth, aliases); empty for a
+    /// syntax error.
+    pub path: String,
     /// What is wrong.
     pub message: String,
+}
+
+fn frame_path(f: &Frame) -> &str {
+    match f {
+        Frame::Map { path, .. } | Frame::Seq { path, .. } => path,
+    }
 }
 
 fn child(parent: &str, key: &str) -> String {
@@ -41,14 +63,26 @@ impl PathIndex {
     pub fn build(text: &str) -> Result<Self, IndexError> {
         let mut idx = PathIndex::default();
         let mut stack: Vec<Frame> = Vec::new();
+        let mut sizes: Vec<Size> = Vec::new();
+        let mut anchors: HashMap<usize, u64> = HashMap::new();
+        let mut total = 0u64;
+        let mut documents = 0;
         let mut parser = Parser::new_from_str(text);
         while let Some(ev) = parser.next_event() {
             let (ev, span) = ev.map_err(|e| IndexError {
                 line: e.marker().line(),
                 col: e.marker().col() + 1,
+                path: String::new(),
                 message: e.info().to_string(),
             })?;
             let at = (span.start.line(), span.start.col() + 1);
+            if matches!(ev, Event::DocumentStart(_)) {
+                documents += 1;
+                if documents > 1 {
+                    let message = "a second YAML document starts here; the file must hold one".to_string();
+                    return Err(IndexError { line: at.0, col: at.1, path: String::new(), message });
+                }
+            }
             let starts_node = matches!(ev, Event::Scalar(..) | Event::MappingStart(..) | Event::SequenceStart(..) | Event::Alias(..));
             let mut node_path = None;
             if starts_node {
@@ -58,14 +92,24 @@ impl PathIndex {
                         node_path = Some(format!("{path}[{next}]"));
                         *next += 1;
                     }
-                    Some(Frame::Map { path, key }) => match key.take() {
+                    Some(Frame::Map { path, key, keys }) => match key.take() {
                         Some(k) => node_path = Some(child(path, &k)),
                         None => {
                             // this node is a key
-                            *key = Some(match &ev {
+                            let k = match &ev {
                                 Event::Scalar(s, ..) => s.to_string(),
                                 _ => "?".to_string(),
-                            });
+                            };
+                            if let Some((l, c)) = keys.get(&k).filter(|_| k != "?") {
+                                return Err(IndexError {
+                                    line: at.0,
+                                    col: at.1,
+                                    path: if path.is_empty() { k.clone() } else { path.clone() },
+                                    message: format!("duplicate key `{k}` (first at line {l}, column {c})"),
+                                });
+                            }
+                            keys.insert(k.clone(), at);
+                            *key = Some(k);
                         }
                     },
                 }
@@ -73,14 +117,50 @@ impl PathIndex {
             if let Some(p) = &node_path {
                 idx.map.entry(p.clone()).or_insert(at);
             }
+            // expanded size: a finished node adds its size to its parent (or the document)
+            let finished = match &ev {
+                Event::Scalar(_, _, anchor, _) => Some((*anchor, 1)),
+                Event::Alias(id) => Some((0, anchors.get(id).copied().unwrap_or(1))),
+                Event::MappingEnd | Event::SequenceEnd => sizes.pop().map(|s| (s.anchor, s.nodes)),
+                Event::MappingStart(anchor, _) | Event::SequenceStart(anchor, _) => {
+                    sizes.push(Size { anchor: *anchor, nodes: 1 });
+                    None
+                }
+                _ => None,
+            };
+            if let Some((anchor, nodes)) = finished {
+                if anchor != 0 {
+                    anchors.insert(anchor, nodes);
+                }
+                let sum = match sizes.last_mut() {
+                    Some(parent) => {
+                        parent.nodes = parent.nodes.saturating_add(nodes);
+                        parent.nodes
+                    }
+                    None => {
+                        total = total.saturating_add(nodes);
+                        total
+                    }
+                };
+                if sum > MAX_EXPANDED_NODES {
+                    let path = node_path.clone().or_else(|| stack.last().map(|f| frame_path(f).to_string())).unwrap_or_default();
+                    return Err(IndexError {
+                        line: at.0,
+                        col: at.1,
+                        path,
+                        message: format!("expands to more than {MAX_EXPANDED_NODES} nodes through its aliases (an alias bomb?)"),
+                    });
+                }
+            }
             match ev {
                 Event::MappingStart(..) | Event::SequenceStart(..) => {
                     if stack.len() >= MAX_DEPTH {
-                        return Err(IndexError { line: at.0, col: at.1, message: format!("nested deeper than {MAX_DEPTH} levels") });
+                        let path = node_path.unwrap_or_default();
+                        return Err(IndexError { line: at.0, col: at.1, path, message: format!("nested deeper than {MAX_DEPTH} levels") });
                     }
                     let path = node_path.unwrap_or_else(|| "?".into());
                     stack.push(if matches!(ev, Event::MappingStart(..)) {
-                        Frame::Map { path, key: None }
+                        Frame::Map { path, key: None, keys: HashMap::new() }
                     } else {
                         Frame::Seq { path, next: 0 }
                     });
@@ -92,6 +172,11 @@ impl PathIndex {
             }
         }
         Ok(idx)
+    }
+
+    /// True when the document holds no node at all (empty, blank or only comments).
+    pub fn is_empty(&self) -> bool {
+        self.map.is_empty()
     }
 
     /// Location of `path`, or of its nearest indexed ancestor.

@@ -60,12 +60,29 @@ pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {
     if let Some(i) = message.rfind(" at line ") {
         message.truncate(i);
     }
-    ConfigError { file: file.to_path_buf(), line, column, path: String::new(), message }
+    // YAML reads a float literal too large for f64 (1e400) as a string; say what it is
+    const STRING: &str = "invalid type: string \"";
+    if let Some(i) = message.find(STRING) {
+        let quoted = message[i + STRING.len()..].split_once('"').map(|(q, _)| q.to_string());
+        if let Some(q) = quoted.filter(|q| q.parse::<f64>().is_ok_and(f64::is_infinite)) {
+            message = format!("{}{q} is out of the range of a 64-bit float (largest magnitude about 1.8e308)", &message[..i]);
+        }
+    }
+    // serde leads with the field path (`parts.payload.mass_kg: ...`): keep it as the path
+    let mut path = String::new();
+    if let Some((p, rest)) = message.split_once(": ") {
+        if !p.is_empty() && !p.contains(char::is_whitespace) {
+            (path, message) = (p.to_string(), rest.to_string());
+        }
+    }
+    ConfigError { file: file.to_path_buf(), line, column, path, message }
 }
 
-/// A YAML syntax error found while indexing `file`, as a located [`ConfigError`].
+/// A YAML syntax error (or a refused structure: too deep, an alias bomb) found while indexing
+/// `file`, as a located [`ConfigError`].
 pub fn syntax_error(file: &Path, e: index::IndexError) -> ConfigError {
-    ConfigError { file: file.to_path_buf(), line: e.line, column: e.col, path: String::new(), message: format!("YAML syntax: {}", e.message) }
+    let message = if e.path.is_empty() { format!("YAML syntax: {}", e.message) } else { e.message };
+    ConfigError { file: file.to_path_buf(), line: e.line, column: e.col, path: e.path, message }
 }
 
 /// Reads a scenario file once, for building many dispersed variants of it.

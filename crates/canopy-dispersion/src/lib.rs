@@ -163,7 +163,7 @@ pub fn parse_dispersions_bytes(bytes: &[u8], file: &Path) -> Result<DispersionFi
 fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigError> {
     let index = PathIndex::build(text).map_err(|e| canopy_config::syntax_error(file, e))?;
     let mut d = DispersionFile { file: file.to_path_buf(), text: text.to_string(), scenario: PathBuf::new(), parameters: Vec::new(), index };
-    if text.trim().is_empty() {
+    if d.index.is_empty() {
         return Err(d.err("", "the file is empty; a dispersion file needs `scenario` and `parameters`"));
     }
     let raw: RawFile = serde_yaml::from_str(text).map_err(|e| serde_error(file, e))?;

@@ -1,0 +1,1 @@
+# Malformed on purpose (empty): see tests/scenario/malformed.rs.

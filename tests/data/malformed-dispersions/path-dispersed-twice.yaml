@@ -1,0 +1,9 @@
+# Malformed on purpose (path-dispersed-twice): see tests/scenario/malformed.rs.
+scenario: ../../../scenarios/single-chute-descent.yaml
+parameters:
+  - path: lines.riser.stiffness_n_per_m
+    apply: scale
+    distribution: {type: normal, mean: 1.0, sigma: 0.1}
+  - path: lines.riser.stiffness_n_per_m
+    apply: delta
+    distribution: {type: normal, mean: 0.0, sigma: 100.0}

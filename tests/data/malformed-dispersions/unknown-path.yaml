@@ -1,0 +1,6 @@
+# Malformed on purpose (unknown-path): see tests/scenario/malformed.rs.
+scenario: ../../../scenarios/single-chute-descent.yaml
+parameters:
+  - path: lines.tether.stiffness_n_per_m
+    apply: scale
+    distribution: {type: normal, mean: 1.0, sigma: 0.1}

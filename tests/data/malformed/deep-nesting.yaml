@@ -1,0 +1,112 @@
+# Malformed on purpose (deep-nesting): see tests/scenario/malformed.rs.
+name: base
+planet: {model: flat, gravity_mps2: 3.71}
+atmosphere: {model: constant, density_kgpm3: 0.01, speed_of_sound_mps: 230.0}
+aero:
+  dgb:
+    type: parachute
+    reference_area_m2: 100.0
+    diameter_m: 11.3
+    cd: {mach: [0.0, 1.0], cd: [0.6, 0.6]}
+    inflation: {fill_time_s: 1.0, exponent: 2.0}
+parts:
+  payload:
+    mass_kg: 500.0
+    inertia_kg_m2: [300.0, 300.0, 300.0]
+  canopy:
+    mass_kg: 20.0
+    inertia_kg_m2: [100.0, 100.0, 100.0]
+bodies:
+  payload:
+    parts: [payload]
+    initial:
+      cartesian: {position_m: [0.0, 0.0, 3000.0], velocity_mps: [0.0, 0.0, -60.0]}
+  canopy:
+    parts: [canopy]
+    aero: dgb
+    initial:
+      cartesian: {position_m: [0.0, 0.0, 3020.0], velocity_mps: [0.0, 0.0, -60.0]}
+lines:
+  riser:
+    a: {part: payload}
+    b: {part: canopy}
+    unstretched_length_m: 20.0
+    stiffness_n_per_m: 60000.0
+    damping_n_s_per_m: 600.0
+events:
+  open:
+    trigger: {quantity: time, above: 0.0}
+    actions:
+      - start_inflation: canopy
+requirements:
+  level0:
+    level1:
+      level2:
+        level3:
+          level4:
+            level5:
+              level6:
+                level7:
+                  level8:
+                    level9:
+                      level10:
+                        level11:
+                          level12:
+                            level13:
+                              level14:
+                                level15:
+                                  level16:
+                                    level17:
+                                      level18:
+                                        level19:
+                                          level20:
+                                            level21:
+                                              level22:
+                                                level23:
+                                                  level24:
+                                                    level25:
+                                                      level26:
+                                                        level27:
+                                                          level28:
+                                                            level29:
+                                                              level30:
+                                                                level31:
+                                                                  level32:
+                                                                    level33:
+                                                                      level34:
+                                                                        level35:
+                                                                          level36:
+                                                                            level37:
+                                                                              level38:
+                                                                                level39:
+                                                                                  level40:
+                                                                                    level41:
+                                                                                      level42:
+                                                                                        level43:
+                                                                                          level44:
+                                                                                            level45:
+                                                                                              level46:
+                                                                                                level47:
+                                                                                                  level48:
+                                                                                                    level49:
+                                                                                                      level50:
+                                                                                                        level51:
+                                                                                                          level52:
+                                                                                                            level53:
+                                                                                                              level54:
+                                                                                                                level55:
+                                                                                                                  level56:
+                                                                                                                    level57:
+                                                                                                                      level58:
+                                                                                                                        level59:
+                                                                                                                          level60:
+                                                                                                                            level61:
+                                                                                                                              level62:
+                                                                                                                                level63:
+                                                                                                                                  level64:
+                                                                                                                                    level65:
+                                                                                                                                      level66:
+                                                                                                                                        level67:
+                                                                                                                                          level68:
+                                                                                                                                            level69:
+                                                                                                                                              x: 1
