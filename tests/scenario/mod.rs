@@ -1,6 +1,7 @@
 //! Scenario files and the `canopy` command line.
 
 mod cli;
+mod hostile;
 mod malformed;
 mod nominal;
 

@@ -60,14 +60,6 @@ pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {
     if let Some(i) = message.rfind(" at line ") {
         message.truncate(i);
     }
-    // YAML reads a float literal too large for f64 (1e400) as a string; say what it is
-    const STRING: &str = "invalid type: string \"";
-    if let Some(i) = message.find(STRING) {
-        let quoted = message[i + STRING.len()..].split_once('"').map(|(q, _)| q.to_string());
-        if let Some(q) = quoted.filter(|q| q.parse::<f64>().is_ok_and(f64::is_infinite)) {
-            message = format!("{}{q} is out of the range of a 64-bit float (largest magnitude about 1.8e308)", &message[..i]);
-        }
-    }
     // serde leads with the field path (`parts.payload.mass_kg: ...`): keep it as the path
     let mut path = String::new();
     if let Some((p, rest)) = message.split_once(": ") {
