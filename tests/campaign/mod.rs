@@ -1,5 +1,7 @@
 //! Dispersed campaigns: thread-count independence, replay, failed runs, the CLI.
 
+mod failures;
+
 use crate::scenario::repo;
 use canopy_campaign::{Campaign, Settings};
 use canopy_parquet::{TypedColumn, Values};

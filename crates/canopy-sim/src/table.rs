@@ -55,8 +55,13 @@ fn check_values(v: &[f64]) -> Result<(), TableError> {
 }
 
 /// Index `i` of the segment `[x[i], x[i+1]]` holding `t` and the fraction along it, clamped.
+/// A NaN `t` (a state already non-finite) gives a NaN fraction, so the NaN propagates to the
+/// derivative and the integrator reports it, rather than panicking here.
 fn locate(x: &[f64], t: f64) -> (usize, f64) {
     let n = x.len();
+    if t.is_nan() {
+        return (0, f64::NAN);
+    }
     if n == 1 || t <= x[0] {
         return (0, 0.0);
     }
@@ -175,6 +180,12 @@ impl Table2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nan_lookups_give_nan_not_a_panic() {
+        let t = Table1::new(vec![0.0, 1.0, 2.0], vec![1.0, 2.0, 3.0]).unwrap();
+        assert!(t.eval(f64::NAN).is_nan());
+    }
 
     #[test]
     fn interpolates_and_clamps() {
