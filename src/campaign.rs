@@ -159,7 +159,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     let mut rep = Reporter { quiet: a.quiet, tty: std::io::stderr().is_terminal(), last_line: Instant::now() };
     let manifest = campaign.run(&settings, &a.out, &mut |p| rep.report(p)).map_err(|e| match e {
         canopy_campaign::CampaignError::Settings(m) => input(anyhow!(m)),
-        other => output(anyhow!(other)),
+        other => output(anyhow!("campaign stopped, output not writable: {other}; the part files already in {} are complete, and the same command resumes from them", a.out.display())),
     })?;
     if !a.quiet {
         let resumed = manifest["resumed_batches"].as_u64().unwrap_or(0);

@@ -1,6 +1,7 @@
 //! Dispersed campaigns: thread-count independence, replay, failed runs, the CLI.
 
 mod failures;
+mod output_faults;
 
 use crate::scenario::repo;
 use canopy_campaign::{Campaign, Settings};

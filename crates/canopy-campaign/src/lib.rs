@@ -104,8 +104,12 @@ fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), Campa
     let io = |p: &Path, e: std::io::Error| CampaignError::Io { path: p.to_path_buf(), message: e.to_string() };
     let tmp = canopy_parquet::temp_name(path);
     let text = serde_json::to_string_pretty(value).map_err(|e| CampaignError::Settings(e.to_string()))? + "\n";
-    std::fs::write(&tmp, text).map_err(|e| io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+    let written = std::fs::write(&tmp, text).map_err(|e| io(&tmp, e)).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| io(path, e)));
+    if written.is_err() {
+        // a full disk leaves no half-written manifest behind either
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// Hex SHA-256 of a file's text, as recorded in manifests and Parquet provenance.
