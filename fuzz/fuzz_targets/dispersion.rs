@@ -1,0 +1,31 @@
+//! Dispersion parsing, validation and the path check against the shipped Mars Smart Lander
+//! scenario, from arbitrary bytes: never a panic, every refusal located.
+#![no_main]
+
+mod common;
+
+use libfuzzer_sys::fuzz_target;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+struct Fixture {
+    file: PathBuf,
+    scenario: canopy_config::ScenarioSource,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+        let scenario = canopy_config::load_source(&root.join("scenarios/mars-smart-lander.yaml")).expect("the shipped scenario loads");
+        Fixture { file: root.join("dispersions/fuzz-input.yaml"), scenario }
+    })
+}
+
+fuzz_target!(|data: &[u8]| {
+    let f = fixture();
+    let r = canopy_dispersion::parse_dispersions_bytes(data, &f.file).and_then(|d| d.check_against(&f.scenario.document));
+    if let Err(e) = r {
+        common::assert_located(&e, &f.file);
+    }
+});
