@@ -36,3 +36,15 @@ fn same_inputs_give_the_same_bits() {
     assert_eq!(fingerprint(&a2), fingerprint(&c), "recording a history changed the run");
     assert!(a.lines.iter().any(|l| l.peak_n > 1e4));
 }
+
+#[test]
+fn a_wall_clock_limit_not_reached_changes_no_bit() {
+    let plain = run(false);
+    let mut sc = flat_vacuum(0.0);
+    multibody(&mut sc);
+    sc.observers.pairs.push((BodyId(0), BodyId(2)));
+    sc.limits.final_time_s = 4.0;
+    let mut sim = Simulation::new(sc).unwrap();
+    sim.set_wall_limit(3600.0);
+    assert_eq!(fingerprint(&sim.run().unwrap()), fingerprint(&plain));
+}
