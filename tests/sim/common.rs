@@ -64,10 +64,7 @@ pub fn ballistic(ca: f64, area_m2: f64) -> AeroModel {
 /// Runs `sim` until `t_s` (or its end), stepping internally.
 pub fn run_until(sim: &mut Simulation, t_s: f64) {
     while sim.time_s() < t_s {
-        match sim.advance().expect("run failed") {
-            StopReason::End(_) => break,
-            _ => {}
-        }
+        if let StopReason::End(_) = sim.advance().expect("run failed") { break }
     }
 }
 

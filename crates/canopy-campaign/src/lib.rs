@@ -135,11 +135,10 @@ impl<'a> Campaign<'a> {
     /// failed row naming the limit and the simulated time reached. Recorded in the manifest, and
     /// replay reruns under the same limit. The scenario's `limits.max_wall_s` applies as well.
     pub fn set_max_run_wall_s(&mut self, limit_s: Option<f64>) -> Result<(), CampaignError> {
-        if let Some(w) = limit_s {
-            if !(w > 0.0 && w.is_finite()) {
+        if let Some(w) = limit_s
+            && !(w > 0.0 && w.is_finite()) {
                 return Err(CampaignError::Settings(format!("the wall-clock limit per run must be > 0 s, got {w}")));
             }
-        }
         self.max_run_wall_s = limit_s;
         Ok(())
     }
@@ -235,11 +234,10 @@ impl<'a> Campaign<'a> {
         if settings.batch_size == 0 {
             return Err(CampaignError::Settings("batch size must be > 0".into()));
         }
-        if let Some((i, n)) = settings.shard {
-            if n == 0 || i >= n {
+        if let Some((i, n)) = settings.shard
+            && (n == 0 || i >= n) {
                 return Err(CampaignError::Settings(format!("shard {i}/{n}: need 0 <= I < N")));
             }
-        }
         let io = |path: &Path, e: std::io::Error| CampaignError::Io { path: path.to_path_buf(), message: e.to_string() };
         let summary = out.join("summary");
         std::fs::create_dir_all(&summary).map_err(|e| io(&summary, e))?;
@@ -298,11 +296,10 @@ impl<'a> Campaign<'a> {
         let mut parts = Vec::new();
         let batches = settings.runs.div_ceil(settings.batch_size);
         for batch in 0..batches {
-            if let Some((i, n)) = settings.shard {
-                if batch % n != i {
+            if let Some((i, n)) = settings.shard
+                && batch % n != i {
                     continue;
                 }
-            }
             let start = batch * settings.batch_size;
             let end = (start + settings.batch_size).min(settings.runs);
             let name = format!("part-{batch:06}.parquet");
@@ -403,13 +400,12 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
             return Err(CampaignError::Settings(format!("{}: no run range in its metadata", f.display())));
         };
         ranges.push((a, b));
-        if let Some(c) = t.columns.iter().find(|c| c.name == "status") {
-            if let Values::Text(v) = &c.values {
+        if let Some(c) = t.columns.iter().find(|c| c.name == "status")
+            && let Values::Text(v) = &c.values {
                 let bad = v.iter().filter(|s| s.as_deref() != Some("ok")).count() as u64;
                 failed += bad;
                 ok += v.len() as u64 - bad;
             }
-        }
     }
     let fm = first_meta.unwrap_or_default();
     let runs: u64 = fm[1].as_deref().and_then(|v| v.parse().ok()).unwrap_or(0);
@@ -446,14 +442,13 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
         });
         let mut merged = manifest;
         // carry the file names from a shard manifest so replay and check can find the inputs
-        if let Some(shard) = merged["shard_manifests"].as_array().and_then(|a| a.first()).and_then(|v| v.as_str()) {
-            if let Ok(text) = std::fs::read_to_string(dir.join(shard)) {
+        if let Some(shard) = merged["shard_manifests"].as_array().and_then(|a| a.first()).and_then(|v| v.as_str())
+            && let Ok(text) = std::fs::read_to_string(dir.join(shard)) {
                 let sm: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
                 for k in ["scenario_file", "dispersions_file", "batch_size"] {
                     merged[k] = sm[k].clone();
                 }
             }
-        }
         write_json_atomic(&dir.join("manifest.json"), &merged)?;
     }
     Ok(report)

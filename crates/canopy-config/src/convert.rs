@@ -42,7 +42,10 @@ struct Ctx<'a> {
 /// CSV tables already read, by file name as written in the scenario (so dispersed variants
 /// of one scenario read each table once).
 #[derive(Debug, Default)]
-struct CsvCache(Mutex<HashMap<String, Result<(PathBuf, CsvTable), ConfigError>>>);
+struct CsvCache(Mutex<HashMap<String, CsvEntry>>);
+
+/// One CSV table as read (or why it could not be), with the path it was read from.
+type CsvEntry = Result<(PathBuf, CsvTable), ConfigError>;
 
 type R<T> = Result<T, ConfigError>;
 

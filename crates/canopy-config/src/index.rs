@@ -118,12 +118,11 @@ impl PathIndex {
                 idx.map.entry(p.clone()).or_insert(at);
                 // serde would read a float literal too large for f64 as a string, and lose its
                 // location inside tagged enums: refuse it here, where it is
-                if let Event::Scalar(v, ScalarStyle::Plain, ..) = &ev {
-                    if v.parse::<f64>().is_ok_and(f64::is_infinite) && !v.to_ascii_lowercase().contains("inf") {
+                if let Event::Scalar(v, ScalarStyle::Plain, ..) = &ev
+                    && v.parse::<f64>().is_ok_and(f64::is_infinite) && !v.to_ascii_lowercase().contains("inf") {
                         let message = format!("{v} is out of the range of a 64-bit float (largest magnitude about 1.8e308; quote it if it is text)");
                         return Err(IndexError { line: at.0, col: at.1, path: p.clone(), message });
                     }
-                }
             }
             // expanded size: a finished node adds its size to its parent (or the document)
             let finished = match &ev {

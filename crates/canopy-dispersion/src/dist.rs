@@ -248,6 +248,7 @@ fn truncated_normal<R: Rng + ?Sized>(rng: &mut R, mean: f64, sigma: f64, min: f6
 /// perfectly correlated pair is accepted): that column of `L` is zero, and its remaining
 /// Schur-complement entries must then be zero too (|v| <= sqrt(tol C_ii)), or the matrix is not
 /// PSD. A pivot below `-tol` means not PSD.
+#[allow(clippy::needless_range_loop)] // index arithmetic of the factorisation reads as written in texts
 pub(crate) fn cholesky_psd(c: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, FieldError> {
     let n = c.len();
     let scale = (0..n).map(|i| c[i][i].abs()).fold(0.0, f64::max);

@@ -233,11 +233,10 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
                 if lo.is_nan() || hi.is_nan() || !(lo < hi) {
                     return Err(d.err(&at, format!("bounds must be ordered [low, high] with low < high, got [{lo}, {hi}]")));
                 }
-                if let Some(mean) = dist::raw_mean(&p.distribution).and_then(|m| m.get(j).copied()) {
-                    if !(*lo <= mean && mean <= *hi) {
+                if let Some(mean) = dist::raw_mean(&p.distribution).and_then(|m| m.get(j).copied())
+                    && !(*lo <= mean && mean <= *hi) {
                         return Err(d.err(&at, format!("bounds [{lo}, {hi}] exclude the distribution's mean {mean}; nearly every draw would be clipped to one bound")));
                     }
-                }
             }
         }
         let key = paths.iter().map(|p| p.text.as_str()).collect::<Vec<_>>().join(",");

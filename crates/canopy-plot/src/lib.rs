@@ -95,11 +95,10 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     for s in &chart.series {
         for (x, y) in s.x.iter().zip(&s.y) {
             if x.is_finite() && y.is_finite() {
-                if let Some((a, b)) = chart.x_range {
-                    if *x < a || *x > b {
+                if let Some((a, b)) = chart.x_range
+                    && (*x < a || *x > b) {
                         continue;
                     }
-                }
                 xr = (xr.0.min(*x), xr.1.max(*x));
                 yr = (yr.0.min(*y), yr.1.max(*y));
             }

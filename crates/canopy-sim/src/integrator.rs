@@ -125,6 +125,7 @@ impl Solver {
     /// Takes one accepted step from `(t, y)` with `f0 = f(t, y)`, no further than `t_max`.
     /// Writes the new state into `y_new` and `f(t_new, y_new)` into `f_new`; on return the last
     /// right-hand-side evaluation was at `(t_new, y_new)`. Returns the step size taken.
+    #[allow(clippy::too_many_arguments)] // the caller owns time, state and derivatives (see module docs)
     pub fn step<S: OdeSystem>(
         &mut self,
         sys: &mut S,

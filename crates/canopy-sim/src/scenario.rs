@@ -559,11 +559,10 @@ impl Scenario {
             }
             non_negative(format!("{base}.bounding_radius_m"), b.bounding_radius_m)?;
             non_negative(format!("{base}.touchdown_height_m"), b.touchdown_height_m)?;
-            if let Some(a) = b.aero {
-                if a.0 >= na {
+            if let Some(a) = b.aero
+                && a.0 >= na {
                     return Err(err(format!("{base}.aero"), "unknown aerodynamic model"));
                 }
-            }
             if let Some(s) = &b.initial {
                 finite_vec(format!("{base}.initial.position_m"), &s.position_m)?;
                 finite_vec(format!("{base}.initial.velocity_mps"), &s.velocity_mps)?;
@@ -659,11 +658,10 @@ impl Scenario {
             if node_ends == 2 {
                 return Err(err(base, "a line may not join two nodes; put a body between them"));
             }
-            if let (Endpoint::Part { part: pa, .. }, Endpoint::Part { part: pb, .. }) = (l.a, l.b) {
-                if pa == pb {
+            if let (Endpoint::Part { part: pa, .. }, Endpoint::Part { part: pb, .. }) = (l.a, l.b)
+                && pa == pb {
                     return Err(err(base, "both ends on the same part"));
                 }
-            }
         }
         for (ni, n) in self.nodes.iter().enumerate() {
             let count = self
@@ -708,11 +706,10 @@ impl Scenario {
                     }
                 }
             }
-            if let Some(a) = e.armed_by {
-                if a.0 >= ne || a.0 == ei {
+            if let Some(a) = e.armed_by
+                && (a.0 >= ne || a.0 == ei) {
                     return Err(err(format!("{base}.after"), "must name another existing event"));
                 }
-            }
             for (ai, a) in e.actions.iter().enumerate() {
                 let path = format!("{base}.actions[{ai}]");
                 match a {
@@ -744,11 +741,10 @@ impl Scenario {
                     }
                     Action::SetAero(b, m) => {
                         body_ok(*b, path.clone())?;
-                        if let Some(m) = m {
-                            if m.0 >= na {
+                        if let Some(m) = m
+                            && m.0 >= na {
                                 return Err(err(path, "names an aerodynamic model that does not exist"));
                             }
-                        }
                     }
                     Action::SetController(b, _) => {
                         body_ok(*b, path.clone())?;
@@ -815,11 +811,10 @@ impl Scenario {
         if self.limits.max_steps == 0 {
             return Err(err("limits.max_steps", "must be > 0"));
         }
-        if let Some(t) = self.limits.max_time_s {
-            if !(t > self.start_time_s && t.is_finite()) {
+        if let Some(t) = self.limits.max_time_s
+            && !(t > self.start_time_s && t.is_finite()) {
                 return Err(err("limits.max_time_s", format!("must be a finite time after the start time, got {t}")));
             }
-        }
         if let Some(w) = self.limits.max_wall_s {
             positive("limits.max_wall_s".into(), w)?;
         }

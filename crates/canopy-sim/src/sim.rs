@@ -239,8 +239,11 @@ struct Runtime {
     node_lines: Vec<Vec<(usize, bool)>>,
 }
 
+/// A line end's position and velocity, and the body it is on with the lever arm.
+type EndState = (Vec3, Vec3, Option<(usize, Vec3)>);
+
 /// Position and velocity of a line end.
-fn endpoint_state(sc: &Scenario, rt: &Runtime, s: &Scratch, e: &Endpoint) -> Option<(Vec3, Vec3, Option<(usize, Vec3)>)> {
+fn endpoint_state(sc: &Scenario, rt: &Runtime, s: &Scratch, e: &Endpoint) -> Option<EndState> {
     match e {
         Endpoint::Node(n) => Some((s.node_pos[n.0], s.node_vel[n.0], None)),
         Endpoint::Part { part, point_m } => {
@@ -534,19 +537,17 @@ fn evaluate(sc: &Scenario, rt: &Runtime, t: f64, y: &[f64], dy: &mut [f64], s: &
             be.alpha_total = (vb.x / be.airspeed).clamp(-1.0, 1.0).acos();
         }
         let o = bi * BODY_SLOTS;
-        if six && br.controller_on {
-            if let Some(c) = &spec.controller {
+        if six && br.controller_on
+            && let Some(c) = &spec.controller {
                 let q = Quat::from_slice(&y[o + 6..o + 10]).normalized();
                 if let Some(qc) = control::commanded_attitude(c, t, &be.v_air_i, &be.down_i) {
                     be.moment_b += control::torque(c, &q, &qc, &be.omega_b, &br.inertia_diag);
                 }
             }
-        }
-        if br.propulsion_on {
-            if let Some(p) = &spec.propulsion {
+        if br.propulsion_on
+            && let Some(p) = &spec.propulsion {
                 be.force_i += terminal_descent_thrust(p, br.mass, be, spec.touchdown_height_m, &sc.planet.gravity(&be.r), &sc.planet.corotation_velocity(&be.r));
             }
-        }
         set_vec3(dy, o, &be.v);
         set_vec3(dy, o + 3, &(be.force_i / br.mass));
         if six {
@@ -616,7 +617,7 @@ impl Extremum {
 /// Vertex of the parabola through three samples when the middle one is a local maximum.
 fn parabolic_peak(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
     let [(t0, v0), (t1, v1), (t2, v2)] = *p;
-    if !(v1 >= v0 && v1 >= v2) || !(t0 < t1 && t1 < t2) {
+    if !(v1 >= v0 && v1 >= v2 && t0 < t1 && t1 < t2) {
         return None;
     }
     let d1 = (v1 - v0) / (t1 - t0);
@@ -645,12 +646,11 @@ impl SeriesTracker {
     }
     /// Adds a sample; returns a refined local maximum if the previous sample was one.
     fn push(&mut self, t: f64, v: f64) -> Option<(f64, f64)> {
-        if let Some(&(tl, _)) = self.last.last() {
-            if t <= tl {
+        if let Some(&(tl, _)) = self.last.last()
+            && t <= tl {
                 // a repeated time (sample after an event action): replace
                 self.last.pop();
             }
-        }
         self.last.push((t, v));
         if self.last.len() > 3 {
             self.last.remove(0);
@@ -1075,11 +1075,10 @@ impl Simulation {
             if self.rt.event_fired[ei].is_some() {
                 continue;
             }
-            if let Some(a) = e.armed_by {
-                if self.rt.event_fired[a.0].is_none() {
+            if let Some(a) = e.armed_by
+                && self.rt.event_fired[a.0].is_none() {
                     continue;
                 }
-            }
             w.push(Watch::User(ei));
         }
         for (bi, b) in self.rt.bodies.iter().enumerate() {
@@ -1511,11 +1510,10 @@ impl Simulation {
         if self.steps >= self.sc.limits.max_steps {
             return Err(SimError::StepLimit { time_s: self.t, steps: self.steps, after: self.after() });
         }
-        if let Some((deadline, limit_s)) = self.deadline {
-            if std::time::Instant::now() >= deadline {
+        if let Some((deadline, limit_s)) = self.deadline
+            && std::time::Instant::now() >= deadline {
                 return Err(SimError::WallClock { limit_s, time_s: self.t, steps: self.steps, after: self.after() });
             }
-        }
         let time_limit = self.sc.limits.max_time_s.filter(|m| *m <= self.sc.limits.final_time_s);
         let t_final = time_limit.unwrap_or(self.sc.limits.final_time_s);
         let (t0, y0, f0) = (self.t, self.y.clone(), self.f.clone());
@@ -1612,7 +1610,7 @@ impl Simulation {
                 break;
             }
             let mut tm = hi - ghi * (hi - lo) / (ghi - glo);
-            if !(tm > lo && tm < hi) || !tm.is_finite() {
+            if !(tm > lo && tm < hi && tm.is_finite()) {
                 tm = 0.5 * (lo + hi);
             }
             {
