@@ -30,9 +30,7 @@ fn benches(c: &mut Criterion) {
         let mut sim = after_event(file, event);
         c.bench_function(&format!("derivative/{stem}"), |b| b.iter(|| black_box(sim.derivative()[0])));
         let sc = scenario(file);
-        c.bench_function(&format!("run/{stem}"), |b| {
-            b.iter(|| black_box(Simulation::new(sc.clone()).unwrap().run().unwrap().end_time_s))
-        });
+        c.bench_function(&format!("run/{stem}"), |b| b.iter(|| black_box(Simulation::new(sc.clone()).unwrap().run().unwrap().end_time_s)));
     }
 }
 

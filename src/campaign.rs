@@ -64,7 +64,17 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display())).map_err(output)?;
     let array = format!(
         "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output={out}/slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\"{wall} --quiet\n",
-        last = a.shards - 1, cpus = a.cpus_per_task, out = out, exe = exe, scenario = scenario, disp = disp, runs = a.runs, seed = a.seed, batch = a.batch_size, shards = a.shards, wall = wall
+        last = a.shards - 1,
+        cpus = a.cpus_per_task,
+        out = out,
+        exe = exe,
+        scenario = scenario,
+        disp = disp,
+        runs = a.runs,
+        seed = a.seed,
+        batch = a.batch_size,
+        shards = a.shards,
+        wall = wall
     );
     let merge = format!(
         "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output={out}/slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
@@ -159,7 +169,10 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     let mut rep = Reporter { quiet: a.quiet, tty: std::io::stderr().is_terminal(), last_line: Instant::now() };
     let manifest = campaign.run(&settings, &a.out, &mut |p| rep.report(p)).map_err(|e| match e {
         canopy_campaign::CampaignError::Settings(m) => input(anyhow!(m)),
-        other => output(anyhow!("campaign stopped, output not writable: {other}; the part files already in {} are complete, and the same command resumes from them", a.out.display())),
+        other => output(anyhow!(
+            "campaign stopped, output not writable: {other}; the part files already in {} are complete, and the same command resumes from them",
+            a.out.display()
+        )),
     })?;
     if !a.quiet {
         let resumed = manifest["resumed_batches"].as_u64().unwrap_or(0);

@@ -112,12 +112,8 @@ pub fn write_all(dir: &Path, sc: &Scenario, run: &RunOutput, h: &History) -> Res
     // Figure 9: separation distance of each observed pair
     for (a, b) in &sc.observers.pairs {
         let (ha, hb) = (&h.bodies[a.0], &h.bodies[b.0]);
-        let d: Vec<f64> = ha
-            .position_m
-            .iter()
-            .zip(&hb.position_m)
-            .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt())
-            .collect();
+        let d: Vec<f64> =
+            ha.position_m.iter().zip(&hb.position_m).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).collect();
         let radii = sc.bodies[a.0].bounding_radius_m + sc.bodies[b.0].bounding_radius_m;
         let clearance: Vec<f64> = d.iter().map(|x| x - radii).collect();
         let chart = Chart {

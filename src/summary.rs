@@ -88,11 +88,7 @@ pub fn human(sc: &Scenario, run: &RunOutput, wall_s: f64) -> String {
         for (name, d) in &run.deploys {
             match d {
                 Some(d) => {
-                    let _ = writeln!(
-                        s,
-                        "  {name}: t {:.3} s, Mach {:.3}, q {:.1} Pa, altitude {:.0} m",
-                        d.time_s, d.mach, d.dynamic_pressure_pa, d.altitude_m
-                    );
+                    let _ = writeln!(s, "  {name}: t {:.3} s, Mach {:.3}, q {:.1} Pa, altitude {:.0} m", d.time_s, d.mach, d.dynamic_pressure_pa, d.altitude_m);
                 }
                 None => {
                     let _ = writeln!(s, "  {name}: never deployed");

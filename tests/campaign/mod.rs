@@ -97,9 +97,7 @@ fn failed_runs_are_recorded_with_their_reason_and_the_campaign_goes_on() {
     let m = c.run(&Settings { seed: 9, runs: 30, batch_size: 10, threads: Some(2), shard: None }, &dir, &mut |_| {}).unwrap();
     let t = canopy_campaign::read_summary(&dir).unwrap();
     let col = |n: &str| t.iter().find(|c| c.name == n).unwrap().values.clone();
-    let (Values::Text(status), Values::Text(error), Values::F64(k)) = (col("status"), col("error"), col("in.lines.riser.stiffness_n_per_m")) else {
-        panic!()
-    };
+    let (Values::Text(status), Values::Text(error), Values::F64(k)) = (col("status"), col("error"), col("in.lines.riser.stiffness_n_per_m")) else { panic!() };
     assert_eq!(status.len(), 30, "every run has a row");
     assert_eq!(status[3].as_deref(), Some("failed"));
     assert!(error[3].as_deref().unwrap().starts_with("panic: injected fault in run 3"), "{:?}", error[3]);

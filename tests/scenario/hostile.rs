@@ -29,11 +29,58 @@ fn config() -> Config {
 /// Scalars that have broken parsers before: non-finite and extreme numbers, YAML 1.1 words,
 /// empty and odd strings, wrong types.
 const HOSTILE: &[&str] = &[
-    ".nan", ".NaN", ".inf", "-.inf", "+.inf", "1e400", "-1e400", "1e-400", "0", "-0", "-0.0", "1.7976931348623157e308",
-    "4.9e-324", "99999999999999999999999999", "-9223372036854775809", "18446744073709551616", "0x7fffffffffffffff", "0o777",
-    "~", "null", "''", "\"\"", "yes", "no", "on", "true", "[]", "{}", "[1, 2, 3]", "{a: 1}", "&x 1", "*x", "!!binary aGk=",
-    "!!float 1", "!custom 3", "\"\\u0000\"", "\"\\uD800\"", "|\n  block", ">-", "'it''s'", "#", "- x", "? k", "%YAML 1.2",
-    "/dev/zero", "../../../../etc/passwd", "data/mars-atmosphere.csv", "-1", "1e308", "-1e308", "0.0001", "1e-12",
+    ".nan",
+    ".NaN",
+    ".inf",
+    "-.inf",
+    "+.inf",
+    "1e400",
+    "-1e400",
+    "1e-400",
+    "0",
+    "-0",
+    "-0.0",
+    "1.7976931348623157e308",
+    "4.9e-324",
+    "99999999999999999999999999",
+    "-9223372036854775809",
+    "18446744073709551616",
+    "0x7fffffffffffffff",
+    "0o777",
+    "~",
+    "null",
+    "''",
+    "\"\"",
+    "yes",
+    "no",
+    "on",
+    "true",
+    "[]",
+    "{}",
+    "[1, 2, 3]",
+    "{a: 1}",
+    "&x 1",
+    "*x",
+    "!!binary aGk=",
+    "!!float 1",
+    "!custom 3",
+    "\"\\u0000\"",
+    "\"\\uD800\"",
+    "|\n  block",
+    ">-",
+    "'it''s'",
+    "#",
+    "- x",
+    "? k",
+    "%YAML 1.2",
+    "/dev/zero",
+    "../../../../etc/passwd",
+    "data/mars-atmosphere.csv",
+    "-1",
+    "1e308",
+    "-1e308",
+    "0.0001",
+    "1e-12",
 ];
 
 /// Scenario and dispersion inputs are parsed as if they sat in `scenarios/`, so their CSV
@@ -100,13 +147,29 @@ fn parse_dispersions(bytes: &[u8]) {
 #[derive(Clone, Debug)]
 enum Edit {
     /// Replace the value after the first `: ` with a hostile scalar.
-    Value { at: usize, with: String },
-    Delete { at: usize },
-    Duplicate { at: usize },
-    Indent { at: usize, more: bool },
+    Value {
+        at: usize,
+        with: String,
+    },
+    Delete {
+        at: usize,
+    },
+    Duplicate {
+        at: usize,
+    },
+    Indent {
+        at: usize,
+        more: bool,
+    },
     /// Splice bytes in at a fraction of the line.
-    Splice { at: usize, frac: f64, bytes: Vec<u8> },
-    Truncate { frac: f64 },
+    Splice {
+        at: usize,
+        frac: f64,
+        bytes: Vec<u8>,
+    },
+    Truncate {
+        frac: f64,
+    },
 }
 
 fn edit_strategy() -> impl Strategy<Value = Edit> {
@@ -181,10 +244,31 @@ enum Node {
 }
 
 fn node_strategy() -> impl Strategy<Value = Node> {
-    let keys = proptest::sample::select(&[
-        "name", "planet", "atmosphere", "parts", "bodies", "lines", "events", "model", "mass_kg", "scenario", "parameters", "path", "apply",
-        "distribution", "type", "mean", "sigma", "bounds", "a", "<<", "? x",
-    ][..])
+    let keys = proptest::sample::select(
+        &[
+            "name",
+            "planet",
+            "atmosphere",
+            "parts",
+            "bodies",
+            "lines",
+            "events",
+            "model",
+            "mass_kg",
+            "scenario",
+            "parameters",
+            "path",
+            "apply",
+            "distribution",
+            "type",
+            "mean",
+            "sigma",
+            "bounds",
+            "a",
+            "<<",
+            "? x",
+        ][..],
+    )
     .prop_map(str::to_string);
     let leaf = prop_oneof![proptest::sample::select(HOSTILE).prop_map(|s| Node::Scalar(s.to_string())), (0u8..3).prop_map(Node::Alias)];
     leaf.prop_recursive(80, 600, 5, move |inner| {

@@ -98,7 +98,9 @@ fn peak_loads_hold_at_a_tolerance_100_times_tighter() {
     }
     let reference = Simulation::new(tight).unwrap().run().unwrap();
     for (a, b) in out.lines.iter().zip(&reference.lines) {
-        for (name, x, y, tol) in [("peak", a.peak_n, b.peak_n, 0.005), ("opening", a.opening_peak_n, b.opening_peak_n, 0.005), ("snatch", a.snatch_peak_n, b.snatch_peak_n, 0.01)] {
+        for (name, x, y, tol) in
+            [("peak", a.peak_n, b.peak_n, 0.005), ("opening", a.opening_peak_n, b.opening_peak_n, 0.005), ("snatch", a.snatch_peak_n, b.snatch_peak_n, 0.01)]
+        {
             assert!((x - y).abs() <= tol * y, "{} {name}: {x} N vs {y} N at 1/100 the tolerance", a.line);
         }
     }

@@ -25,17 +25,7 @@ pub fn part(name: &str, mass_kg: f64, cm: Vec3, inertia_diag: [f64; 3]) -> Part 
 
 /// A free body with the given parts and initial state of its structural origin.
 pub fn body(name: &str, parts: Vec<PartId>, dof: Dof, initial: Option<BodyState>) -> BodySpec {
-    BodySpec {
-        name: name.into(),
-        parts,
-        dof,
-        aero: None,
-        bounding_radius_m: 0.0,
-        touchdown_height_m: 0.0,
-        initial,
-        controller: None,
-        propulsion: None,
-    }
+    BodySpec { name: name.into(), parts, dof, aero: None, bounding_radius_m: 0.0, touchdown_height_m: 0.0, initial, controller: None, propulsion: None }
 }
 
 /// State at `r` with velocity `v`, level attitude and rates `w`.
@@ -64,7 +54,9 @@ pub fn ballistic(ca: f64, area_m2: f64) -> AeroModel {
 /// Runs `sim` until `t_s` (or its end), stepping internally.
 pub fn run_until(sim: &mut Simulation, t_s: f64) {
     while sim.time_s() < t_s {
-        if let StopReason::End(_) = sim.advance().expect("run failed") { break }
+        if let StopReason::End(_) = sim.advance().expect("run failed") {
+            break;
+        }
     }
 }
 

@@ -16,11 +16,7 @@ fn velocity_against_altitude_matches_allen_eggers() {
     let mut sc = Scenario::new(
         "allen-eggers",
         Planet::flat(0.0),
-        Atmosphere::from_model(AtmosphereModel::Exponential {
-            surface_density_kgpm3: rho0,
-            scale_height_m: h_scale,
-            speed_of_sound_mps: 220.0,
-        }),
+        Atmosphere::from_model(AtmosphereModel::Exponential { surface_density_kgpm3: rho0, scale_height_m: h_scale, speed_of_sound_mps: 220.0 }),
     );
     let aero = sc.add_aero("capsule", ballistic(cd, area));
     let p = sc.add_part(part("capsule", m, Vec3::zeros(), [1.0; 3]));

@@ -17,11 +17,7 @@ fn descent_speed_reaches_the_terminal_velocity() {
     let (m_payload, m_chute) = (900.0, 40.0);
     let mut planet = Planet::flat(g);
     planet.ground_altitude_m = -1e9;
-    let mut sc = Scenario::new(
-        "terminal",
-        planet,
-        Atmosphere::from_model(AtmosphereModel::Constant { density_kgpm3: rho, speed_of_sound_mps: 240.0 }),
-    );
+    let mut sc = Scenario::new("terminal", planet, Atmosphere::from_model(AtmosphereModel::Constant { density_kgpm3: rho, speed_of_sound_mps: 240.0 }));
     let chute_aero = sc.add_aero(
         "chute",
         AeroModel::Parachute(ParachuteAero {

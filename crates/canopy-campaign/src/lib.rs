@@ -136,9 +136,10 @@ impl<'a> Campaign<'a> {
     /// replay reruns under the same limit. The scenario's `limits.max_wall_s` applies as well.
     pub fn set_max_run_wall_s(&mut self, limit_s: Option<f64>) -> Result<(), CampaignError> {
         if let Some(w) = limit_s
-            && !(w > 0.0 && w.is_finite()) {
-                return Err(CampaignError::Settings(format!("the wall-clock limit per run must be > 0 s, got {w}")));
-            }
+            && !(w > 0.0 && w.is_finite())
+        {
+            return Err(CampaignError::Settings(format!("the wall-clock limit per run must be > 0 s, got {w}")));
+        }
         self.max_run_wall_s = limit_s;
         Ok(())
     }
@@ -235,9 +236,10 @@ impl<'a> Campaign<'a> {
             return Err(CampaignError::Settings("batch size must be > 0".into()));
         }
         if let Some((i, n)) = settings.shard
-            && (n == 0 || i >= n) {
-                return Err(CampaignError::Settings(format!("shard {i}/{n}: need 0 <= I < N")));
-            }
+            && (n == 0 || i >= n)
+        {
+            return Err(CampaignError::Settings(format!("shard {i}/{n}: need 0 <= I < N")));
+        }
         let io = |path: &Path, e: std::io::Error| CampaignError::Io { path: path.to_path_buf(), message: e.to_string() };
         let summary = out.join("summary");
         std::fs::create_dir_all(&summary).map_err(|e| io(&summary, e))?;
@@ -297,9 +299,10 @@ impl<'a> Campaign<'a> {
         let batches = settings.runs.div_ceil(settings.batch_size);
         for batch in 0..batches {
             if let Some((i, n)) = settings.shard
-                && batch % n != i {
-                    continue;
-                }
+                && batch % n != i
+            {
+                continue;
+            }
             let start = batch * settings.batch_size;
             let end = (start + settings.batch_size).min(settings.runs);
             let name = format!("part-{batch:06}.parquet");
@@ -331,10 +334,7 @@ impl<'a> Campaign<'a> {
 /// Runs in this shard (all runs when unsharded).
 fn shard_runs(s: &Settings) -> u64 {
     let batches = s.runs.div_ceil(s.batch_size);
-    (0..batches)
-        .filter(|b| s.shard.is_none_or(|(i, n)| b % n == i))
-        .map(|b| (b * s.batch_size + s.batch_size).min(s.runs) - b * s.batch_size)
-        .sum()
+    (0..batches).filter(|b| s.shard.is_none_or(|(i, n)| b % n == i)).map(|b| (b * s.batch_size + s.batch_size).min(s.runs) - b * s.batch_size).sum()
 }
 
 /// A part file already written by this campaign for runs `start..end`: its (failed, ok) counts.
@@ -401,11 +401,12 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
         };
         ranges.push((a, b));
         if let Some(c) = t.columns.iter().find(|c| c.name == "status")
-            && let Values::Text(v) = &c.values {
-                let bad = v.iter().filter(|s| s.as_deref() != Some("ok")).count() as u64;
-                failed += bad;
-                ok += v.len() as u64 - bad;
-            }
+            && let Values::Text(v) = &c.values
+        {
+            let bad = v.iter().filter(|s| s.as_deref() != Some("ok")).count() as u64;
+            failed += bad;
+            ok += v.len() as u64 - bad;
+        }
     }
     let fm = first_meta.unwrap_or_default();
     let runs: u64 = fm[1].as_deref().and_then(|v| v.parse().ok()).unwrap_or(0);
@@ -443,12 +444,13 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
         let mut merged = manifest;
         // carry the file names from a shard manifest so replay and check can find the inputs
         if let Some(shard) = merged["shard_manifests"].as_array().and_then(|a| a.first()).and_then(|v| v.as_str())
-            && let Ok(text) = std::fs::read_to_string(dir.join(shard)) {
-                let sm: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-                for k in ["scenario_file", "dispersions_file", "batch_size"] {
-                    merged[k] = sm[k].clone();
-                }
+            && let Ok(text) = std::fs::read_to_string(dir.join(shard))
+        {
+            let sm: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+            for k in ["scenario_file", "dispersions_file", "batch_size"] {
+                merged[k] = sm[k].clone();
             }
+        }
         write_json_atomic(&dir.join("manifest.json"), &merged)?;
     }
     Ok(report)

@@ -67,7 +67,9 @@ pub fn columns(sc: &Scenario, inputs: &[String]) -> Vec<ColumnSpec> {
     c.push(out("end_time_s".into(), "s", Extract::EndTime));
     for (i, l) in sc.lines.iter().enumerate() {
         let n = &l.name;
-        for (k, suffix, unit) in [(0, "snatch_peak_n", "N"), (1, "snatch_time_s", "s"), (2, "opening_peak_n", "N"), (3, "opening_time_s", "s"), (4, "peak_n", "N")] {
+        for (k, suffix, unit) in
+            [(0, "snatch_peak_n", "N"), (1, "snatch_time_s", "s"), (2, "opening_peak_n", "N"), (3, "opening_time_s", "s"), (4, "peak_n", "N")]
+        {
             c.push(out(format!("line.{n}.{suffix}"), unit, Extract::Line(i, k)));
         }
     }
@@ -84,9 +86,14 @@ pub fn columns(sc: &Scenario, inputs: &[String]) -> Vec<ColumnSpec> {
     }
     for b in &sc.bodies {
         let n = &b.name;
-        for (k, suffix, unit) in
-            [(0, "latitude_deg", "deg"), (1, "longitude_deg", "deg"), (2, "downrange_m", "m"), (3, "crossrange_m", "m"), (4, "speed_mps", "m/s"), (5, "time_s", "s")]
-        {
+        for (k, suffix, unit) in [
+            (0, "latitude_deg", "deg"),
+            (1, "longitude_deg", "deg"),
+            (2, "downrange_m", "m"),
+            (3, "crossrange_m", "m"),
+            (4, "speed_mps", "m/s"),
+            (5, "time_s", "s"),
+        ] {
             c.push(out(format!("touchdown.{n}.{suffix}"), unit, Extract::Touchdown(n.clone(), k)));
         }
     }
@@ -138,7 +145,9 @@ pub fn table(columns: &[ColumnSpec], n_inputs: usize, records: &[RunRecord]) -> 
                 ColumnKind::Status => Values::Text(records.iter().map(|r| Some(if r.result.is_ok() { "ok" } else { "failed" }.to_string())).collect()),
                 ColumnKind::Error => Values::Text(records.iter().map(|r| r.result.as_ref().err().cloned()).collect()),
                 ColumnKind::End => Values::Text(records.iter().map(|r| r.result.as_ref().ok().map(end_text)).collect()),
-                ColumnKind::Input(i) => Values::F64(records.iter().map(|r| if *i < n_inputs { r.inputs.get(*i).copied().unwrap_or(f64::NAN) } else { f64::NAN }).collect()),
+                ColumnKind::Input(i) => {
+                    Values::F64(records.iter().map(|r| if *i < n_inputs { r.inputs.get(*i).copied().unwrap_or(f64::NAN) } else { f64::NAN }).collect())
+                }
                 ColumnKind::Output(e) => Values::F64(records.iter().map(|r| r.result.as_ref().map_or(f64::NAN, |o| extract(o, e))).collect()),
             };
             TypedColumn { name: c.name.clone(), unit: c.unit.to_string(), values }

@@ -2,10 +2,10 @@
 //! degrees to radians, tables built and checked, CSV files read, initial states turned into
 //! inertial states, and the simulator's own validation run with its errors located in the file.
 
+use crate::ConfigError;
 use crate::csv::CsvTable;
 use crate::index::PathIndex;
 use crate::raw::*;
-use crate::ConfigError;
 use canopy_sim::aero::{AeroModel, FillTime, Inflation, ParachuteAero, RigidAero};
 use canopy_sim::atmosphere::{Atmosphere, AtmosphereModel, AtmosphereTable, WindProfile};
 use canopy_sim::control::wind_attitude;
@@ -197,33 +197,22 @@ fn convert(ctx: &Ctx, raw: &RawScenario) -> R<Scenario> {
             inertia_kg_m2: inertia,
         });
     }
-    let part_id = |path: &str, name: &str| -> R<PartId> {
-        lookup(&raw.parts.0, name).map(PartId).ok_or_else(|| ctx.err(path, format!("no part named `{name}`")))
-    };
-    let body_id = |path: &str, name: &str| -> R<BodyId> {
-        lookup(&raw.bodies.0, name).map(BodyId).ok_or_else(|| ctx.err(path, format!("no body named `{name}`")))
-    };
-    let line_id = |path: &str, name: &str| -> R<LineId> {
-        lookup(&raw.lines.0, name).map(LineId).ok_or_else(|| ctx.err(path, format!("no line named `{name}`")))
-    };
-    let node_id = |path: &str, name: &str| -> R<NodeId> {
-        lookup(&raw.nodes.0, name).map(NodeId).ok_or_else(|| ctx.err(path, format!("no node named `{name}`")))
-    };
-    let event_id = |path: &str, name: &str| -> R<EventId> {
-        lookup(&raw.events.0, name).map(EventId).ok_or_else(|| ctx.err(path, format!("no event named `{name}`")))
-    };
-    let aero_id = |path: &str, name: &str| -> R<AeroId> {
-        lookup(&raw.aero.0, name).map(AeroId).ok_or_else(|| ctx.err(path, format!("no aero model named `{name}`")))
-    };
+    let part_id =
+        |path: &str, name: &str| -> R<PartId> { lookup(&raw.parts.0, name).map(PartId).ok_or_else(|| ctx.err(path, format!("no part named `{name}`"))) };
+    let body_id =
+        |path: &str, name: &str| -> R<BodyId> { lookup(&raw.bodies.0, name).map(BodyId).ok_or_else(|| ctx.err(path, format!("no body named `{name}`"))) };
+    let line_id =
+        |path: &str, name: &str| -> R<LineId> { lookup(&raw.lines.0, name).map(LineId).ok_or_else(|| ctx.err(path, format!("no line named `{name}`"))) };
+    let node_id =
+        |path: &str, name: &str| -> R<NodeId> { lookup(&raw.nodes.0, name).map(NodeId).ok_or_else(|| ctx.err(path, format!("no node named `{name}`"))) };
+    let event_id =
+        |path: &str, name: &str| -> R<EventId> { lookup(&raw.events.0, name).map(EventId).ok_or_else(|| ctx.err(path, format!("no event named `{name}`"))) };
+    let aero_id =
+        |path: &str, name: &str| -> R<AeroId> { lookup(&raw.aero.0, name).map(AeroId).ok_or_else(|| ctx.err(path, format!("no aero model named `{name}`"))) };
 
     for (name, b) in &raw.bodies.0 {
         let base = format!("bodies.{name}");
-        let parts = b
-            .parts
-            .iter()
-            .enumerate()
-            .map(|(i, p)| part_id(&format!("{base}.parts[{i}]"), p))
-            .collect::<R<Vec<_>>>()?;
+        let parts = b.parts.iter().enumerate().map(|(i, p)| part_id(&format!("{base}.parts[{i}]"), p)).collect::<R<Vec<_>>>()?;
         let dof = match b.dof {
             6 => Dof::Six,
             3 => Dof::Three,
@@ -264,10 +253,9 @@ fn convert(ctx: &Ctx, raw: &RawScenario) -> R<Scenario> {
         let end = |which: &str, e: &RawEnd| -> R<Endpoint> {
             let p = format!("{base}.{which}");
             match (&e.part, &e.point_m, &e.node) {
-                (Some(part), point, None) => Ok(Endpoint::Part {
-                    part: part_id(&format!("{p}.part"), part)?,
-                    point_m: ctx.vec(&format!("{p}.point_m"), point.unwrap_or([0.0; 3]))?,
-                }),
+                (Some(part), point, None) => {
+                    Ok(Endpoint::Part { part: part_id(&format!("{p}.part"), part)?, point_m: ctx.vec(&format!("{p}.point_m"), point.unwrap_or([0.0; 3]))? })
+                }
                 (None, None, Some(node)) => Ok(Endpoint::Node(node_id(&format!("{p}.node"), node)?)),
                 _ => Err(ctx.err(&p, "an end is either `part` (with `point_m`) or `node`")),
             }
@@ -468,15 +456,15 @@ fn atmosphere(ctx: &Ctx, a: &RawAtmosphere) -> R<Atmosphere> {
             let cols = ["altitude_m", "density_kgpm3", "temperature_k", "speed_of_sound_mps"].map(|c| t.column(c, &path));
             let [ca, cd, ct, cs] = [cols[0].clone()?, cols[1].clone()?, cols[2].clone()?, cols[3].clone()?];
             let col = |c: usize| t.rows.iter().map(|(_, r)| r[c]).collect::<Vec<_>>();
-            AtmosphereModel::Table(
-                AtmosphereTable::new(col(ca), col(cd), col(ct), col(cs), a.gas_constant_jpkgk.unwrap_or(192.1)).map_err(|e| ConfigError {
+            AtmosphereModel::Table(AtmosphereTable::new(col(ca), col(cd), col(ct), col(cs), a.gas_constant_jpkgk.unwrap_or(192.1)).map_err(|e| {
+                ConfigError {
                     file: path.clone(),
                     line: 1,
                     column: 1,
                     path: String::new(),
                     message: format!("{e} (densities must be > 0, altitudes increasing)"),
-                })?,
-            )
+                }
+            })?)
         }
         "exponential" => AtmosphereModel::Exponential {
             surface_density_kgpm3: need("surface_density_kgpm3", a.surface_density_kgpm3)?,
@@ -526,7 +514,21 @@ fn grid(ctx: &Ctx, path: &str, mach: &[f64], alpha: &[f64], rows: &Option<Vec<Ve
 
 fn aero(ctx: &Ctx, base: &str, a: &RawAero) -> R<AeroModel> {
     Ok(match a {
-        RawAero::Rigid { reference_area_m2, reference_length_m, moment_reference_m, csv, mach, alpha_deg, ca, cn, cm, cmq, axial_scale, normal_scale, moment_scale } => {
+        RawAero::Rigid {
+            reference_area_m2,
+            reference_length_m,
+            moment_reference_m,
+            csv,
+            mach,
+            alpha_deg,
+            ca,
+            cn,
+            cm,
+            cmq,
+            axial_scale,
+            normal_scale,
+            moment_scale,
+        } => {
             let (ca_t, cn_t, cm_t, cmq_t) = if let Some(name) = csv {
                 let (path, table) = ctx.read_csv(&format!("{base}.csv"), name)?;
                 rigid_from_csv(&path, table, *axial_scale, *normal_scale, *moment_scale)?

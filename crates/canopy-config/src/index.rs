@@ -23,8 +23,15 @@ pub struct PathIndex {
 
 enum Frame {
     /// `keys`: each key seen so far with its location, to refuse duplicates where they are.
-    Map { path: String, key: Option<String>, keys: HashMap<String, (usize, usize)> },
-    Seq { path: String, next: usize },
+    Map {
+        path: String,
+        key: Option<String>,
+        keys: HashMap<String, (usize, usize)>,
+    },
+    Seq {
+        path: String,
+        next: usize,
+    },
 }
 
 /// Expanded size bookkeeping of one open collection: its anchor id (0: none) and the nodes it
@@ -69,12 +76,8 @@ impl PathIndex {
         let mut documents = 0;
         let mut parser = Parser::new_from_str(text);
         while let Some(ev) = parser.next_event() {
-            let (ev, span) = ev.map_err(|e| IndexError {
-                line: e.marker().line(),
-                col: e.marker().col() + 1,
-                path: String::new(),
-                message: e.info().to_string(),
-            })?;
+            let (ev, span) =
+                ev.map_err(|e| IndexError { line: e.marker().line(), col: e.marker().col() + 1, path: String::new(), message: e.info().to_string() })?;
             let at = (span.start.line(), span.start.col() + 1);
             if matches!(ev, Event::DocumentStart(_)) {
                 documents += 1;
@@ -119,10 +122,12 @@ impl PathIndex {
                 // serde would read a float literal too large for f64 as a string, and lose its
                 // location inside tagged enums: refuse it here, where it is
                 if let Event::Scalar(v, ScalarStyle::Plain, ..) = &ev
-                    && v.parse::<f64>().is_ok_and(f64::is_infinite) && !v.to_ascii_lowercase().contains("inf") {
-                        let message = format!("{v} is out of the range of a 64-bit float (largest magnitude about 1.8e308; quote it if it is text)");
-                        return Err(IndexError { line: at.0, col: at.1, path: p.clone(), message });
-                    }
+                    && v.parse::<f64>().is_ok_and(f64::is_infinite)
+                    && !v.to_ascii_lowercase().contains("inf")
+                {
+                    let message = format!("{v} is out of the range of a 64-bit float (largest magnitude about 1.8e308; quote it if it is text)");
+                    return Err(IndexError { line: at.0, col: at.1, path: p.clone(), message });
+                }
             }
             // expanded size: a finished node adds its size to its parent (or the document)
             let finished = match &ev {

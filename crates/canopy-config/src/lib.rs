@@ -63,9 +63,11 @@ pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {
     // serde leads with the field path (`parts.payload.mass_kg: ...`): keep it as the path
     let mut path = String::new();
     if let Some((p, rest)) = message.split_once(": ")
-        && !p.is_empty() && !p.contains(char::is_whitespace) {
-            (path, message) = (p.to_string(), rest.to_string());
-        }
+        && !p.is_empty()
+        && !p.contains(char::is_whitespace)
+    {
+        (path, message) = (p.to_string(), rest.to_string());
+    }
     ConfigError { file: file.to_path_buf(), line, column, path, message }
 }
 

@@ -1,8 +1,8 @@
 //! The scenario file as written: serde structs that mirror the YAML one to one. Unknown fields
 //! are errors. Degrees appear only here (`_deg` fields); conversion turns them into radians.
 
-use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
 use std::fmt;
 use std::marker::PhantomData;
 

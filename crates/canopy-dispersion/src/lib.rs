@@ -119,9 +119,8 @@ struct Parameter {
 pub fn load_dispersions(path: &Path) -> Result<DispersionFile, ConfigError> {
     let text = canopy_config::read_text(path)?;
     let d = parse_dispersions(&text, path)?;
-    let scenario_text = canopy_config::read_text(&d.scenario).map_err(|e| {
-        if e.line == 0 { d.err("scenario", format!("{} ({})", e.message, d.scenario.display())) } else { e }
-    })?;
+    let scenario_text = canopy_config::read_text(&d.scenario)
+        .map_err(|e| if e.line == 0 { d.err("scenario", format!("{} ({})", e.message, d.scenario.display())) } else { e })?;
     let doc: serde_yaml::Value = serde_yaml::from_str(&scenario_text).map_err(|e| serde_error(&d.scenario, e))?;
     d.check_against(&doc).map_err(|mut e| {
         e.message = format!("{} ({})", e.message, d.scenario.display());
@@ -209,7 +208,12 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
         }
         let apply = match (p.apply, profile) {
             (None | Some(Apply::Absolute), true) => Apply::Absolute,
-            (Some(a), true) => return Err(d.err(&format!("{field}.apply"), format!("an altitude_profile is applied absolutely (it writes the density factor table), not `{}`", a.name()))),
+            (Some(a), true) => {
+                return Err(d.err(
+                    &format!("{field}.apply"),
+                    format!("an altitude_profile is applied absolutely (it writes the density factor table), not `{}`", a.name()),
+                ));
+            }
             (Some(a), false) => a,
             (None, false) => return Err(d.err(&field, "missing `apply` (absolute, delta or scale)")),
         };
@@ -234,9 +238,12 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
                     return Err(d.err(&at, format!("bounds must be ordered [low, high] with low < high, got [{lo}, {hi}]")));
                 }
                 if let Some(mean) = dist::raw_mean(&p.distribution).and_then(|m| m.get(j).copied())
-                    && !(*lo <= mean && mean <= *hi) {
-                        return Err(d.err(&at, format!("bounds [{lo}, {hi}] exclude the distribution's mean {mean}; nearly every draw would be clipped to one bound")));
-                    }
+                    && !(*lo <= mean && mean <= *hi)
+                {
+                    return Err(
+                        d.err(&at, format!("bounds [{lo}, {hi}] exclude the distribution's mean {mean}; nearly every draw would be clipped to one bound"))
+                    );
+                }
             }
         }
         let key = paths.iter().map(|p| p.text.as_str()).collect::<Vec<_>>().join(",");

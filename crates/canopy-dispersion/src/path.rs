@@ -122,8 +122,12 @@ impl DocPath {
             (Apply::Absolute, Found::Numbers | Found::Other("a sequence")) => {
                 Err(format!("`{p}` is a sequence; `apply: absolute` cannot set a sequence from one draw (use delta or scale, or index one element)"))
             }
-            (Apply::Absolute, f) => Err(format!("`{p}` holds {}, which an {} cannot replace", found_name(f), if profile { "altitude profile" } else { "absolute number" })),
-            (_, Found::Creatable) => Err(format!("`{p}` is not in the scenario; `apply: {}` needs an existing number (use `apply: absolute` for an optional key)", apply.name())),
+            (Apply::Absolute, f) => {
+                Err(format!("`{p}` holds {}, which an {} cannot replace", found_name(f), if profile { "altitude profile" } else { "absolute number" }))
+            }
+            (_, Found::Creatable) => {
+                Err(format!("`{p}` is not in the scenario; `apply: {}` needs an existing number (use `apply: absolute` for an optional key)", apply.name()))
+            }
             (_, Found::Number | Found::Numbers) => Ok(()),
             (_, f) => Err(format!("`{p}` holds {}; `apply: {}` needs a number or a sequence of numbers", found_name(f), apply.name())),
         }

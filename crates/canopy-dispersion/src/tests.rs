@@ -79,7 +79,13 @@ fn truncated_theory(mean: f64, sigma: f64, min: f64, max: f64) -> (f64, f64) {
     let (mut z0, mut z1, mut z2) = (0.0, 0.0, 0.0);
     for i in 0..=n {
         let z = a + h * i as f64;
-        let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+        let w = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
         let phi = (-0.5 * z * z).exp();
         z0 += w * phi;
         z1 += w * z * phi;
@@ -156,7 +162,8 @@ fn altitude_profile_correlation_and_sigma() {
     let alt: [f64; 4] = [0.0, 1000.0, 3000.0, 6000.0];
     let sigma = [0.02, 0.05, 0.1, 0.2];
     let (l, scale) = (2000.0f64, 0.5f64);
-    let xs = draws("{type: altitude_profile, altitude_m: [0, 1000, 3000, 6000], sigma: [0.02, 0.05, 0.1, 0.2], correlation_length_m: 2000, sigma_scale: 0.5}", N);
+    let xs =
+        draws("{type: altitude_profile, altitude_m: [0, 1000, 3000, 6000], sigma: [0.02, 0.05, 0.1, 0.2], correlation_length_m: 2000, sigma_scale: 0.5}", N);
     let n = xs.len() as f64;
     let col = |i: usize| xs.iter().map(|x| x[i]).collect::<Vec<_>>();
     for i in 0..4 {
@@ -189,7 +196,8 @@ fn altitude_profile_factor_floor() {
 
 #[test]
 fn bounds_clip() {
-    let text = "scenario: s.yaml\nparameters:\n  - path: x\n    apply: absolute\n    distribution: {type: normal, mean: 0.0, sigma: 1.0}\n    bounds: [-0.5, 0.5]\n";
+    let text =
+        "scenario: s.yaml\nparameters:\n  - path: x\n    apply: absolute\n    distribution: {type: normal, mean: 0.0, sigma: 1.0}\n    bounds: [-0.5, 0.5]\n";
     let d = parse(text).unwrap();
     let n = 20_000u64;
     let xs: Vec<f64> = (0..n).map(|i| d.parameters[0].draw(3, i)[0]).collect();
@@ -382,9 +390,13 @@ fn truncated_bounds_excluding_the_mean_are_refused() {
 
 #[test]
 fn clip_bounds_excluding_the_mean_are_refused() {
-    let text = "scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1.0, sigma: 0.1}\n    bounds: [1.5, 2.0]\n";
+    let text =
+        "scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1.0, sigma: 0.1}\n    bounds: [1.5, 2.0]\n";
     let e = check_err(text);
-    assert_eq!(e.to_string(), "dispersions/x.yaml:6:13: parameters[0].bounds: bounds [1.5, 2] exclude the distribution's mean 1; nearly every draw would be clipped to one bound");
+    assert_eq!(
+        e.to_string(),
+        "dispersions/x.yaml:6:13: parameters[0].bounds: bounds [1.5, 2] exclude the distribution's mean 1; nearly every draw would be clipped to one bound"
+    );
     // per path for a multivariate entry: the second component's mean is outside its pair
     let mv = "scenario: s.yaml\nparameters:\n  - path: [a.k, a.n]\n    apply: delta\n    distribution: {type: multivariate_normal, mean: [0.0, 3.0], covariance: [[1.0, 0.0], [0.0, 1.0]]}\n    bounds: [[-1.0, 1.0], [-1.0, 1.0]]\n";
     let e = check_err(mv);
@@ -398,7 +410,10 @@ fn missing_path_is_located() {
     let text = "scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1.0, sigma: 0.1}\n  - path: a.nothere\n    apply: delta\n    distribution: {type: normal, mean: 0.0, sigma: 1.0}\n";
     let e = check_err(text);
     assert_eq!((e.line, e.column, e.path.as_str()), (6, 11, "parameters[1].path"));
-    assert!(e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is not in the scenario; `apply: delta` needs an existing number"), "{e}");
+    assert!(
+        e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is not in the scenario; `apply: delta` needs an existing number"),
+        "{e}"
+    );
     // absolute may create a final key, but not an intermediate one
     let e = check_err(&text.replace("a.nothere\n    apply: delta", "a.nothere.x\n    apply: absolute"));
     assert!(e.message.contains("no key `nothere` under `a`"), "{e}");
@@ -421,13 +436,37 @@ fn other_validation_errors() {
         ("{path: a.k, apply: scale, distribution: {type: triangular, min: 0, mode: 3, max: 2}}", "parameters[0].distribution.mode", "within [min, max]"),
         ("{path: a.k, apply: scale, distribution: {type: lognormal, mu: 0, sigma: 0}}", "parameters[0].distribution.sigma", "must be > 0"),
         ("{path: a.k, apply: scale, distribution: {type: choice, values: [1, 2], weights: [1, -1]}}", "parameters[0].distribution.weights[1]", ">= 0"),
-        ("{path: a.k, apply: scale, distribution: {type: choice, values: [1, 2], weights: [0, 0]}}", "parameters[0].distribution.weights", "sum to more than 0"),
+        (
+            "{path: a.k, apply: scale, distribution: {type: choice, values: [1, 2], weights: [0, 0]}}",
+            "parameters[0].distribution.weights",
+            "sum to more than 0",
+        ),
         ("{path: a.k, apply: scale, distribution: {type: normal, mean: 1, sigma: 1}, bounds: [2, 1]}", "parameters[0].bounds", "ordered"),
-        ("{path: a.p, distribution: {type: altitude_profile, altitude_m: [0, 10, 5], sigma: [1, 1, 1], correlation_length_m: 5}}", "parameters[0].distribution.altitude_m[2]", "strictly increasing"),
-        ("{path: a.p, distribution: {type: altitude_profile, altitude_m: [0, 10], sigma: [1, -1], correlation_length_m: 5}}", "parameters[0].distribution.sigma[1]", ">= 0"),
-        ("{path: a.p, apply: delta, distribution: {type: altitude_profile, altitude_m: [0], sigma: [1], correlation_length_m: 5}}", "parameters[0].apply", "applied absolutely"),
-        ("{path: [a.k, a.n], apply: delta, distribution: {type: multivariate_normal, mean: [0, 0, 0], covariance: [[1,0,0],[0,1,0],[0,0,1]]}}", "parameters[0].path", "3 entries"),
-        ("{path: [a.k, a.n], apply: delta, distribution: {type: multivariate_normal, mean: [0, 0], covariance: [[1, 0]]}}", "parameters[0].distribution.covariance", "1 rows"),
+        (
+            "{path: a.p, distribution: {type: altitude_profile, altitude_m: [0, 10, 5], sigma: [1, 1, 1], correlation_length_m: 5}}",
+            "parameters[0].distribution.altitude_m[2]",
+            "strictly increasing",
+        ),
+        (
+            "{path: a.p, distribution: {type: altitude_profile, altitude_m: [0, 10], sigma: [1, -1], correlation_length_m: 5}}",
+            "parameters[0].distribution.sigma[1]",
+            ">= 0",
+        ),
+        (
+            "{path: a.p, apply: delta, distribution: {type: altitude_profile, altitude_m: [0], sigma: [1], correlation_length_m: 5}}",
+            "parameters[0].apply",
+            "applied absolutely",
+        ),
+        (
+            "{path: [a.k, a.n], apply: delta, distribution: {type: multivariate_normal, mean: [0, 0, 0], covariance: [[1,0,0],[0,1,0],[0,0,1]]}}",
+            "parameters[0].path",
+            "3 entries",
+        ),
+        (
+            "{path: [a.k, a.n], apply: delta, distribution: {type: multivariate_normal, mean: [0, 0], covariance: [[1, 0]]}}",
+            "parameters[0].distribution.covariance",
+            "1 rows",
+        ),
         ("{path: [a.k, a.n], apply: delta, distribution: {type: normal, mean: 0, sigma: 1}}", "parameters[0].path", "needs a multivariate_normal"),
         ("{path: a.k, distribution: {type: normal, mean: 0, sigma: 1}}", "parameters[0]", "missing `apply`"),
         ("{path: 'a..k', apply: delta, distribution: {type: normal, mean: 0, sigma: 1}}", "parameters[0].path", "bad path"),
@@ -440,11 +479,14 @@ fn other_validation_errors() {
         assert!(e.column > 1, "{param}: {e}");
     }
     // duplicate path
-    let e = check_err("scenario: s.yaml\nparameters:\n  - {path: a.k, apply: scale, distribution: {type: normal, mean: 1, sigma: 1}}\n  - {path: a.k, apply: delta, distribution: {type: normal, mean: 0, sigma: 1}}\n");
+    let e = check_err(
+        "scenario: s.yaml\nparameters:\n  - {path: a.k, apply: scale, distribution: {type: normal, mean: 1, sigma: 1}}\n  - {path: a.k, apply: delta, distribution: {type: normal, mean: 0, sigma: 1}}\n",
+    );
     assert_eq!((e.line, e.path.as_str()), (4, "parameters[1].path"));
     assert!(e.message.contains("already dispersed by parameters[0]"), "{e}");
     // unknown fields, with serde's location
-    let e = check_err("scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1, sigma: 1}\n    bound: [0, 2]\n");
+    let e =
+        check_err("scenario: s.yaml\nparameters:\n  - path: a.k\n    apply: scale\n    distribution: {type: normal, mean: 1, sigma: 1}\n    bound: [0, 2]\n");
     assert!(e.message.contains("unknown field `bound`"), "{e}");
     assert_eq!((e.line, e.column), (6, 5), "{e}");
     let e = check_err("scenario: s.yaml\nparameters: []\nextra: 1\n");

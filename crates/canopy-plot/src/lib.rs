@@ -96,9 +96,10 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
         for (x, y) in s.x.iter().zip(&s.y) {
             if x.is_finite() && y.is_finite() {
                 if let Some((a, b)) = chart.x_range
-                    && (*x < a || *x > b) {
-                        continue;
-                    }
+                    && (*x < a || *x > b)
+                {
+                    continue;
+                }
                 xr = (xr.0.min(*x), xr.1.max(*x));
                 yr = (yr.0.min(*y), yr.1.max(*y));
             }
@@ -173,8 +174,7 @@ where
                 flush(&mut seg, &mut first)?;
             }
             Style::Points => {
-                let pts: Vec<(f64, f64)> =
-                    s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite() && in_range(x)).map(|(x, y)| (*x, *y)).collect();
+                let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite() && in_range(x)).map(|(x, y)| (*x, *y)).collect();
                 c.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))
                     .map_err(|e| e.to_string())?
                     .label(s.label.clone())

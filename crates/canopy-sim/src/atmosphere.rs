@@ -174,20 +174,15 @@ impl Atmosphere {
                     speed_of_sound_mps: t.speed_of_sound_mps.eval(h_m),
                 }
             }
-            AtmosphereModel::Exponential { surface_density_kgpm3, scale_height_m, speed_of_sound_mps } => {
-                AirState {
-                    density_kgpm3: surface_density_kgpm3 * (-h_m / scale_height_m).exp() * factor,
-                    pressure_pa: f64::NAN,
-                    temperature_k: f64::NAN,
-                    speed_of_sound_mps: *speed_of_sound_mps,
-                }
-            }
-            AtmosphereModel::Constant { density_kgpm3, speed_of_sound_mps } => AirState {
-                density_kgpm3: density_kgpm3 * factor,
+            AtmosphereModel::Exponential { surface_density_kgpm3, scale_height_m, speed_of_sound_mps } => AirState {
+                density_kgpm3: surface_density_kgpm3 * (-h_m / scale_height_m).exp() * factor,
                 pressure_pa: f64::NAN,
                 temperature_k: f64::NAN,
                 speed_of_sound_mps: *speed_of_sound_mps,
             },
+            AtmosphereModel::Constant { density_kgpm3, speed_of_sound_mps } => {
+                AirState { density_kgpm3: density_kgpm3 * factor, pressure_pa: f64::NAN, temperature_k: f64::NAN, speed_of_sound_mps: *speed_of_sound_mps }
+            }
         }
     }
 

@@ -51,11 +51,7 @@ pub fn torque(spec: &ControllerSpec, q: &Quat, q_cmd: &Quat, omega_b: &Vec3, ine
         let e = err[i];
         let db = spec.deadband_rad[i];
         let accel = cap / inertia_diag[i].max(1e-12);
-        let w_des = if e.abs() <= db {
-            0.0
-        } else {
-            -e.signum() * (2.0 * accel * (e.abs() - db)).sqrt().min(spec.rate_limit_radps[i])
-        };
+        let w_des = if e.abs() <= db { 0.0 } else { -e.signum() * (2.0 * accel * (e.abs() - db)).sqrt().min(spec.rate_limit_radps[i]) };
         let s = ((omega_b[i] - w_des) / spec.rate_deadband_radps[i]).clamp(-1.0, 1.0);
         tau[i] = -cap * s;
     }

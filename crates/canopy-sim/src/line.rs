@@ -40,9 +40,7 @@ impl TensionLaw {
     pub fn coefficients(&self, e_m: f64, e_dot_mps: f64, l0_m: f64) -> (f64, f64) {
         match self {
             TensionLaw::Linear { stiffness_n_per_m, damping_n_s_per_m } => (*stiffness_n_per_m, *damping_n_s_per_m),
-            TensionLaw::Tabulated { stiffness_n_per_m, damping_n_s_per_m } => {
-                (stiffness_n_per_m.eval(e_m / l0_m), damping_n_s_per_m.eval(e_dot_mps / l0_m))
-            }
+            TensionLaw::Tabulated { stiffness_n_per_m, damping_n_s_per_m } => (stiffness_n_per_m.eval(e_m / l0_m), damping_n_s_per_m.eval(e_dot_mps / l0_m)),
         }
     }
 }

@@ -29,13 +29,7 @@ pub struct Ellipsoid {
 impl Ellipsoid {
     /// Mars: GM, radii, J2 and spin rate from the reference notes (IAU / MOLA conventions).
     pub fn mars() -> Self {
-        Ellipsoid {
-            gm_m3ps2: 4.282837e13,
-            equatorial_radius_m: 3396.19e3,
-            polar_radius_m: 3376.20e3,
-            j2: 1.96045e-3,
-            rotation_rate_radps: 7.088218e-5,
-        }
+        Ellipsoid { gm_m3ps2: 4.282837e13, equatorial_radius_m: 3396.19e3, polar_radius_m: 3376.20e3, j2: 1.96045e-3, rotation_rate_radps: 7.088218e-5 }
     }
 
     fn e2(&self) -> f64 {
@@ -90,10 +84,7 @@ impl Planet {
 
     /// A flat planet with uniform gravity and ground at z = 0.
     pub fn flat(gravity_mps2: f64) -> Self {
-        Planet {
-            shape: PlanetShape::Flat(FlatPlanet { gravity_mps2, latlon_radius_m: 3396.19e3 }),
-            ground_altitude_m: 0.0,
-        }
+        Planet { shape: PlanetShape::Flat(FlatPlanet { gravity_mps2, latlon_radius_m: 3396.19e3 }), ground_altitude_m: 0.0 }
     }
 
     /// Rotation rate vector in the inertial frame, rad/s.
@@ -135,11 +126,7 @@ impl Planet {
     /// Geodetic coordinates of inertial position `r` at time `t_s`.
     pub fn geodetic(&self, t_s: f64, r: &Vec3) -> Geodetic {
         match &self.shape {
-            PlanetShape::Flat(f) => Geodetic {
-                latitude_rad: r.y / f.latlon_radius_m,
-                longitude_rad: r.x / f.latlon_radius_m,
-                altitude_m: r.z,
-            },
+            PlanetShape::Flat(f) => Geodetic { latitude_rad: r.y / f.latlon_radius_m, longitude_rad: r.x / f.latlon_radius_m, altitude_m: r.z },
             PlanetShape::Ellipsoid(e) => {
                 let p = self.fixed_to_inertial(t_s).transpose() * r;
                 ecef_to_geodetic(e, &p)
@@ -159,22 +146,14 @@ impl Planet {
     /// Inertial position of a geodetic point at time `t_s`.
     pub fn inertial_position(&self, t_s: f64, g: &Geodetic) -> Vec3 {
         match &self.shape {
-            PlanetShape::Flat(f) => Vec3::new(
-                g.longitude_rad * f.latlon_radius_m,
-                g.latitude_rad * f.latlon_radius_m,
-                g.altitude_m,
-            ),
+            PlanetShape::Flat(f) => Vec3::new(g.longitude_rad * f.latlon_radius_m, g.latitude_rad * f.latlon_radius_m, g.altitude_m),
             PlanetShape::Ellipsoid(e) => {
                 let a = e.equatorial_radius_m;
                 let e2 = e.e2();
                 let (sl, cl) = g.latitude_rad.sin_cos();
                 let (so, co) = g.longitude_rad.sin_cos();
                 let n = a / (1.0 - e2 * sl * sl).sqrt();
-                let p = Vec3::new(
-                    (n + g.altitude_m) * cl * co,
-                    (n + g.altitude_m) * cl * so,
-                    (n * (1.0 - e2) + g.altitude_m) * sl,
-                );
+                let p = Vec3::new((n + g.altitude_m) * cl * co, (n + g.altitude_m) * cl * so, (n * (1.0 - e2) + g.altitude_m) * sl);
                 self.fixed_to_inertial(t_s) * p
             }
         }
@@ -258,10 +237,7 @@ fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
     let k = s + 1.0 + 1.0 / s;
     let pp = f / (3.0 * k * k * g * g);
     let q = (1.0 + 2.0 * e2 * e2 * pp).sqrt();
-    let r0 = -pp * e2 * rho / (1.0 + q)
-        + (0.5 * a * a * (1.0 + 1.0 / q) - pp * (1.0 - e2) * z * z / (q * (1.0 + q)) - 0.5 * pp * rho * rho)
-            .max(0.0)
-            .sqrt();
+    let r0 = -pp * e2 * rho / (1.0 + q) + (0.5 * a * a * (1.0 + 1.0 / q) - pp * (1.0 - e2) * z * z / (q * (1.0 + q)) - 0.5 * pp * rho * rho).max(0.0).sqrt();
     let t = rho - e2 * r0;
     let u = (t * t + z * z).sqrt();
     let v = (t * t + (1.0 - e2) * z * z).sqrt();

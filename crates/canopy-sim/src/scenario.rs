@@ -560,9 +560,10 @@ impl Scenario {
             non_negative(format!("{base}.bounding_radius_m"), b.bounding_radius_m)?;
             non_negative(format!("{base}.touchdown_height_m"), b.touchdown_height_m)?;
             if let Some(a) = b.aero
-                && a.0 >= na {
-                    return Err(err(format!("{base}.aero"), "unknown aerodynamic model"));
-                }
+                && a.0 >= na
+            {
+                return Err(err(format!("{base}.aero"), "unknown aerodynamic model"));
+            }
             if let Some(s) = &b.initial {
                 finite_vec(format!("{base}.initial.position_m"), &s.position_m)?;
                 finite_vec(format!("{base}.initial.velocity_mps"), &s.velocity_mps)?;
@@ -659,16 +660,13 @@ impl Scenario {
                 return Err(err(base, "a line may not join two nodes; put a body between them"));
             }
             if let (Endpoint::Part { part: pa, .. }, Endpoint::Part { part: pb, .. }) = (l.a, l.b)
-                && pa == pb {
-                    return Err(err(base, "both ends on the same part"));
-                }
+                && pa == pb
+            {
+                return Err(err(base, "both ends on the same part"));
+            }
         }
         for (ni, n) in self.nodes.iter().enumerate() {
-            let count = self
-                .lines
-                .iter()
-                .filter(|l| l.a == Endpoint::Node(NodeId(ni)) || l.b == Endpoint::Node(NodeId(ni)))
-                .count();
+            let count = self.lines.iter().filter(|l| l.a == Endpoint::Node(NodeId(ni)) || l.b == Endpoint::Node(NodeId(ni))).count();
             if count == 0 {
                 return Err(err(format!("nodes.{}", n.name), "no line is attached to this node"));
             }
@@ -676,9 +674,8 @@ impl Scenario {
                 return Err(err(format!("nodes.{}", n.name), format!("at most {} lines may join one node", crate::sim::MAX_NODE_LINES)));
             }
         }
-        let body_ok = |b: BodyId, path: String| -> Result<(), ScenarioError> {
-            if b.0 < nb { Ok(()) } else { Err(err(path, "names a body that does not exist")) }
-        };
+        let body_ok =
+            |b: BodyId, path: String| -> Result<(), ScenarioError> { if b.0 < nb { Ok(()) } else { Err(err(path, "names a body that does not exist")) } };
         for (ei, e) in self.events.iter().enumerate() {
             let base = format!("events.{}", e.name);
             if !e.trigger.threshold.is_finite() {
@@ -707,9 +704,10 @@ impl Scenario {
                 }
             }
             if let Some(a) = e.armed_by
-                && (a.0 >= ne || a.0 == ei) {
-                    return Err(err(format!("{base}.after"), "must name another existing event"));
-                }
+                && (a.0 >= ne || a.0 == ei)
+            {
+                return Err(err(format!("{base}.after"), "must name another existing event"));
+            }
             for (ai, a) in e.actions.iter().enumerate() {
                 let path = format!("{base}.actions[{ai}]");
                 match a {
@@ -742,9 +740,10 @@ impl Scenario {
                     Action::SetAero(b, m) => {
                         body_ok(*b, path.clone())?;
                         if let Some(m) = m
-                            && m.0 >= na {
-                                return Err(err(path, "names an aerodynamic model that does not exist"));
-                            }
+                            && m.0 >= na
+                        {
+                            return Err(err(path, "names an aerodynamic model that does not exist"));
+                        }
                     }
                     Action::SetController(b, _) => {
                         body_ok(*b, path.clone())?;
@@ -812,9 +811,10 @@ impl Scenario {
             return Err(err("limits.max_steps", "must be > 0"));
         }
         if let Some(t) = self.limits.max_time_s
-            && !(t > self.start_time_s && t.is_finite()) {
-                return Err(err("limits.max_time_s", format!("must be a finite time after the start time, got {t}")));
-            }
+            && !(t > self.start_time_s && t.is_finite())
+        {
+            return Err(err("limits.max_time_s", format!("must be a finite time after the start time, got {t}")));
+        }
         if let Some(w) = self.limits.max_wall_s {
             positive("limits.max_wall_s".into(), w)?;
         }

@@ -537,17 +537,20 @@ fn evaluate(sc: &Scenario, rt: &Runtime, t: f64, y: &[f64], dy: &mut [f64], s: &
             be.alpha_total = (vb.x / be.airspeed).clamp(-1.0, 1.0).acos();
         }
         let o = bi * BODY_SLOTS;
-        if six && br.controller_on
-            && let Some(c) = &spec.controller {
-                let q = Quat::from_slice(&y[o + 6..o + 10]).normalized();
-                if let Some(qc) = control::commanded_attitude(c, t, &be.v_air_i, &be.down_i) {
-                    be.moment_b += control::torque(c, &q, &qc, &be.omega_b, &br.inertia_diag);
-                }
+        if six
+            && br.controller_on
+            && let Some(c) = &spec.controller
+        {
+            let q = Quat::from_slice(&y[o + 6..o + 10]).normalized();
+            if let Some(qc) = control::commanded_attitude(c, t, &be.v_air_i, &be.down_i) {
+                be.moment_b += control::torque(c, &q, &qc, &be.omega_b, &br.inertia_diag);
             }
+        }
         if br.propulsion_on
-            && let Some(p) = &spec.propulsion {
-                be.force_i += terminal_descent_thrust(p, br.mass, be, spec.touchdown_height_m, &sc.planet.gravity(&be.r), &sc.planet.corotation_velocity(&be.r));
-            }
+            && let Some(p) = &spec.propulsion
+        {
+            be.force_i += terminal_descent_thrust(p, br.mass, be, spec.touchdown_height_m, &sc.planet.gravity(&be.r), &sc.planet.corotation_velocity(&be.r));
+        }
         set_vec3(dy, o, &be.v);
         set_vec3(dy, o + 3, &(be.force_i / br.mass));
         if six {
@@ -647,10 +650,11 @@ impl SeriesTracker {
     /// Adds a sample; returns a refined local maximum if the previous sample was one.
     fn push(&mut self, t: f64, v: f64) -> Option<(f64, f64)> {
         if let Some(&(tl, _)) = self.last.last()
-            && t <= tl {
-                // a repeated time (sample after an event action): replace
-                self.last.pop();
-            }
+            && t <= tl
+        {
+            // a repeated time (sample after an event action): replace
+            self.last.pop();
+        }
         self.last.push((t, v));
         if self.last.len() > 3 {
             self.last.remove(0);
@@ -788,21 +792,14 @@ impl Simulation {
                 node_lines[nd.0].push((li, false));
             }
         }
-        let rt = Runtime {
-            bodies,
-            owner,
-            line_connected: sc.lines.iter().map(|l| l.connected).collect(),
-            event_fired: vec![None; sc.events.len()],
-            node_lines,
-        };
+        let rt =
+            Runtime { bodies, owner, line_connected: sc.lines.iter().map(|l| l.connected).collect(), event_fired: vec![None; sc.events.len()], node_lines };
         // nodes start at a point on their part's body
         for (ni, nd) in sc.nodes.iter().enumerate() {
             let Some(b) = rt.owner[nd.initial_part.0] else {
-                return Err(ScenarioError {
-                    path: format!("nodes.{}.initial_part", nd.name),
-                    message: "its part is not on a body flying at the start".into(),
-                }
-                .into());
+                return Err(
+                    ScenarioError { path: format!("nodes.{}.initial_part", nd.name), message: "its part is not on a body flying at the start".into() }.into()
+                );
             };
             let o = b.0 * BODY_SLOTS;
             let rot = Quat::from_slice(&y[o + 6..o + 10]).to_matrix();
@@ -844,13 +841,18 @@ impl Simulation {
                 series: SeriesTracker::new(),
             })
             .collect();
-        let pair_obs = sc.observers.pairs.iter().map(|_| PairObs {
+        let pair_obs = sc
+            .observers
+            .pairs
+            .iter()
+            .map(|_| PairObs {
                 phase: PairPhase::Overlapping,
                 min: Extremum::new_max(),
                 min_any: Extremum::new_max(),
                 last: (f64::NAN, f64::NAN),
                 series: SeriesTracker::new(),
-            }).collect();
+            })
+            .collect();
         let deploys = vec![None; sc.observers.deploys.len()];
         let mut sim = Simulation {
             t: sc.start_time_s,
@@ -895,11 +897,7 @@ impl Simulation {
             dt: 1.0 / rate_hz,
             next_index: 0,
             t0: self.t,
-            data: History {
-                time_s: Vec::new(),
-                bodies: self.sc.bodies.iter().map(mk_b).collect(),
-                lines: self.sc.lines.iter().map(mk_l).collect(),
-            },
+            data: History { time_s: Vec::new(), bodies: self.sc.bodies.iter().map(mk_b).collect(), lines: self.sc.lines.iter().map(mk_l).collect() },
         });
         let (t, y, f) = (self.t, self.y.clone(), self.f.clone());
         self.sample_history(t, &y, &f, t, &y, &f);
@@ -1076,9 +1074,10 @@ impl Simulation {
                 continue;
             }
             if let Some(a) = e.armed_by
-                && self.rt.event_fired[a.0].is_none() {
-                    continue;
-                }
+                && self.rt.event_fired[a.0].is_none()
+            {
+                continue;
+            }
             w.push(Watch::User(ei));
         }
         for (bi, b) in self.rt.bodies.iter().enumerate() {
@@ -1511,9 +1510,10 @@ impl Simulation {
             return Err(SimError::StepLimit { time_s: self.t, steps: self.steps, after: self.after() });
         }
         if let Some((deadline, limit_s)) = self.deadline
-            && std::time::Instant::now() >= deadline {
-                return Err(SimError::WallClock { limit_s, time_s: self.t, steps: self.steps, after: self.after() });
-            }
+            && std::time::Instant::now() >= deadline
+        {
+            return Err(SimError::WallClock { limit_s, time_s: self.t, steps: self.steps, after: self.after() });
+        }
         let time_limit = self.sc.limits.max_time_s.filter(|m| *m <= self.sc.limits.final_time_s);
         let t_final = time_limit.unwrap_or(self.sc.limits.final_time_s);
         let (t0, y0, f0) = (self.t, self.y.clone(), self.f.clone());

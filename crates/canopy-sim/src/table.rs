@@ -198,10 +198,7 @@ mod tests {
 
     #[test]
     fn rejects_non_monotonic() {
-        assert!(matches!(
-            Table1::new(vec![0.0, 2.0, 1.0], vec![0.0; 3]),
-            Err(TableError::NotIncreasing { index: 2, .. })
-        ));
+        assert!(matches!(Table1::new(vec![0.0, 2.0, 1.0], vec![0.0; 3]), Err(TableError::NotIncreasing { index: 2, .. })));
     }
 
     #[test]
