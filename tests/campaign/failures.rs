@@ -47,6 +47,15 @@ fn every_failure_kind_becomes_a_failed_row_that_replay_reproduces() {
         }
         if *stem == "wall-clock" {
             assert_eq!(m["max_run_wall_s"], 0.2, "the limit is recorded in the manifest");
+            // the limit is part of the campaign's identity: resuming under another is refused
+            let other = canopy_cmd()
+                .args(["run", &scenario, "--dispersions", "tests/data/failures/dispersions.yaml", "-n", &RUNS.to_string(), "--batch-size", "2"])
+                .args(["--quiet", "--max-run-wall-s", "0.5", "--out"])
+                .arg(&dir)
+                .output()
+                .unwrap();
+            assert_eq!(other.status.code(), Some(2));
+            assert!(String::from_utf8_lossy(&other.stderr).contains("max_run_wall_s was 0.2, now 0.5"), "{}", String::from_utf8_lossy(&other.stderr));
         }
         // replay of run 1 fails the same way (exit 1), under the campaign's limits
         let rp = canopy_cmd().arg("replay").arg(&dir).args(["--run", "1", "--quiet"]).output().unwrap();

@@ -186,6 +186,7 @@ fn a_campaign_killed_with_sigkill_resumes_to_the_same_files() {
         child.wait().unwrap();
     }
     assert!(kills >= 2, "the campaign finished before it could be killed twice");
+    eprintln!("SIGKILLs that landed mid-campaign: {kills} of 4 (README, Reliability)");
     let done = canopy_cmd().args(SMOKE).args(["--threads", "1", "--out"]).arg(&killed).output().unwrap();
     assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
     assert_eq!(part_bytes(&killed), part_bytes(&reference), "resumed campaign differs from the uninterrupted one");

@@ -224,6 +224,8 @@ impl<'a> Campaign<'a> {
             "seed": settings.seed,
             "runs": settings.runs,
             "batch_size": settings.batch_size,
+            // a run that hit another limit would have another row: resuming under a new one is refused
+            "max_run_wall_s": self.max_run_wall_s,
         })
     }
 
@@ -278,7 +280,6 @@ impl<'a> Campaign<'a> {
                 "dispersions_file": self.dispersions.map(|d| d.file.display().to_string()),
                 "shard": settings.shard.map(|(i, n)| json!({"index": i, "count": n})),
                 "threads": pool.current_num_threads(),
-                "max_run_wall_s": self.max_run_wall_s,
                 "started_utc": started,
                 "finished_utc": if complete { Some(time::now_rfc3339()) } else { None },
                 "wall_time_s": clock.elapsed().as_secs_f64(),
@@ -447,7 +448,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
             && let Ok(text) = std::fs::read_to_string(dir.join(shard))
         {
             let sm: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-            for k in ["scenario_file", "dispersions_file", "batch_size"] {
+            for k in ["scenario_file", "dispersions_file", "batch_size", "max_run_wall_s"] {
                 merged[k] = sm[k].clone();
             }
         }
