@@ -1,5 +1,6 @@
 //! Dispersion parsing, validation and the path check against the shipped Mars Smart Lander
-//! scenario, from arbitrary bytes: never a panic, every refusal located.
+//! scenario, from arbitrary bytes, then run 0 drawn, applied and built: never a panic, every
+//! refusal located.
 #![no_main]
 
 mod common;
@@ -24,8 +25,15 @@ fn fixture() -> &'static Fixture {
 
 fuzz_target!(|data: &[u8]| {
     let f = fixture();
-    let r = canopy_dispersion::parse_dispersions_bytes(data, &f.file).and_then(|d| d.check_against(&f.scenario.document));
-    if let Err(e) = r {
-        common::assert_located(&e, &f.file);
+    let r = canopy_dispersion::parse_dispersions_bytes(data, &f.file).and_then(|d| d.check_against(&f.scenario.document).map(|()| d));
+    match r {
+        Err(e) => common::assert_located(&e, &f.file),
+        Ok(d) => {
+            // an accepted file draws, applies and builds run 0 without panicking
+            let mut doc = f.scenario.document.clone();
+            if d.apply(1, 0, &mut doc).is_ok() {
+                let _ = f.scenario.build(&doc);
+            }
+        }
     }
 });

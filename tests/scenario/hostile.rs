@@ -136,11 +136,19 @@ fn parse_scenario(bytes: &[u8]) {
 fn parse_dispersions(bytes: &[u8]) {
     let file = repo("dispersions/hostile.yaml");
     let start = Instant::now();
-    let r = canopy_dispersion::parse_dispersions_bytes(bytes, &file).and_then(|d| d.check_against(&msl().document));
-    assert!(start.elapsed().as_secs_f64() < QUICK_S, "took {} s", start.elapsed().as_secs_f64());
-    if let Err(e) = r {
-        assert_located(&e, &file, bytes);
+    let r = canopy_dispersion::parse_dispersions_bytes(bytes, &file).and_then(|d| d.check_against(&msl().document).map(|()| d));
+    match r {
+        Err(e) => assert_located(&e, &file, bytes),
+        Ok(d) => {
+            // an accepted file draws, applies and builds a dispersed scenario without panicking:
+            // hostile parameters end as an error (a failed row), never a crash
+            let mut doc = msl().document.clone();
+            if d.apply(1, 0, &mut doc).is_ok() {
+                let _ = msl().build(&doc);
+            }
+        }
     }
+    assert!(start.elapsed().as_secs_f64() < QUICK_S, "took {} s", start.elapsed().as_secs_f64());
 }
 
 /// One edit of a text, by line (`at` picks the line, modulo the line count).
