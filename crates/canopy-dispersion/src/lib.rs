@@ -66,7 +66,8 @@
 //!
 //! Everything is checked by [`load_dispersions`] before any run: unknown fields, the
 //! distribution parameters (sigma > 0, min < max, mode within the range, weights >= 0 summing
-//! to more than 0, ordered bounds, truncation bounds bracketing the mean, multivariate sizes,
+//! to more than 0, ordered bounds that contain the distribution's mean (bounds beside it would
+//! clip nearly every draw to one edge), truncation bounds bracketing the mean, multivariate sizes,
 //! a symmetric PSD covariance, altitudes strictly increasing with sigma >= 0) and every path
 //! against the scenario document. Errors are [`ConfigError`]s naming
 //! `file:line:column: field.path: message`, e.g.
