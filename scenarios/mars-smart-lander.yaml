@@ -327,6 +327,18 @@ observers:
     - [lander, heatshield]
     - [lander, subsonic_chute]
     - [backshell, heatshield]
+  # the nominal entry point and heading (initial state above), fixed here so that a dispersed
+  # entry state does not move the frame its touchdown is measured in
+  touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 90.0}
+
+report:                        # drawn by `canopy report`
+  deploy_envelopes:
+    # MSL DGB qualified for deployment up to Mach 2.2 and 750 Pa (Sengupta et al., ref notes);
+    # no lower bounds are given there, so the box starts at zero
+    - {body: supersonic_chute, mach: [0.0, 2.2], dynamic_pressure_pa: [0.0, 750.0], label: "qualified: M <= 2.2, q <= 750 Pa"}
+  # assumption: the paper names no landing site; the target is the nominal run's lander touchdown
+  # (reports/nominal/run/summary.json), so the ellipse shows the dispersion about nominal
+  target: {latitude_deg: -0.63349, longitude_deg: 22.14507}
 
 requirements:                  # checked by `canopy run --check` / `canopy check`
   # Mars 2020 DGB flight limit load, 222 kN (O'Farrell & Clark 2022, notes). The paper's "every

@@ -33,7 +33,11 @@ pub struct IndexError {
 }
 
 fn child(parent: &str, key: &str) -> String {
-    if parent.is_empty() { key.to_string() } else { format!("{parent}.{key}") }
+    if parent.is_empty() {
+        key.to_string()
+    } else {
+        format!("{parent}.{key}")
+    }
 }
 
 impl PathIndex {
@@ -49,7 +53,13 @@ impl PathIndex {
                 message: e.info().to_string(),
             })?;
             let at = (span.start.line(), span.start.col() + 1);
-            let starts_node = matches!(ev, Event::Scalar(..) | Event::MappingStart(..) | Event::SequenceStart(..) | Event::Alias(..));
+            let starts_node = matches!(
+                ev,
+                Event::Scalar(..)
+                    | Event::MappingStart(..)
+                    | Event::SequenceStart(..)
+                    | Event::Alias(..)
+            );
             let mut node_path = None;
             if starts_node {
                 match stack.last_mut() {
@@ -76,7 +86,11 @@ impl PathIndex {
             match ev {
                 Event::MappingStart(..) | Event::SequenceStart(..) => {
                     if stack.len() >= MAX_DEPTH {
-                        return Err(IndexError { line: at.0, col: at.1, message: format!("nested deeper than {MAX_DEPTH} levels") });
+                        return Err(IndexError {
+                            line: at.0,
+                            col: at.1,
+                            message: format!("nested deeper than {MAX_DEPTH} levels"),
+                        });
                     }
                     let path = node_path.unwrap_or_else(|| "?".into());
                     stack.push(if matches!(ev, Event::MappingStart(..)) {

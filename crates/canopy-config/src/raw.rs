@@ -1,8 +1,8 @@
 //! The scenario file as written: serde structs that mirror the YAML one to one. Unknown fields
 //! are errors. Degrees appear only here (`_deg` fields); conversion turns them into radians.
 
-use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
 use std::fmt;
 use std::marker::PhantomData;
 
@@ -68,6 +68,38 @@ pub struct RawScenario {
     /// Named requirements, kept for the campaign checker.
     #[serde(default)]
     pub requirements: Option<serde_yaml::Value>,
+    /// What the campaign report draws besides the data (deploy envelopes, target point).
+    #[serde(default)]
+    pub report: Option<RawReport>,
+}
+
+/// `report:` block.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawReport {
+    #[serde(default)]
+    pub deploy_envelopes: Vec<RawDeployEnvelope>,
+    #[serde(default)]
+    pub target: Option<RawTarget>,
+}
+
+/// A parachute's qualified deployment box.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDeployEnvelope {
+    pub body: String,
+    pub mach: [f64; 2],
+    pub dynamic_pressure_pa: [f64; 2],
+    #[serde(default)]
+    pub label: Option<String>,
+}
+
+/// The landing target.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTarget {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -92,9 +124,23 @@ pub enum RawPlanet {
 #[serde(deny_unknown_fields)]
 pub struct RawSeries {
     /// Breakpoints (altitude, Mach, strain, ... as the field name says).
-    #[serde(alias = "altitude_m", alias = "mach", alias = "alpha_deg", alias = "strain", alias = "strain_rate_per_s", alias = "time_s")]
+    #[serde(
+        alias = "altitude_m",
+        alias = "mach",
+        alias = "alpha_deg",
+        alias = "strain",
+        alias = "strain_rate_per_s",
+        alias = "time_s"
+    )]
     pub x: Vec<f64>,
-    #[serde(alias = "factor", alias = "cd", alias = "cn", alias = "stiffness_n_per_m", alias = "damping_n_s_per_m", alias = "bank_deg")]
+    #[serde(
+        alias = "factor",
+        alias = "cd",
+        alias = "cn",
+        alias = "stiffness_n_per_m",
+        alias = "damping_n_s_per_m",
+        alias = "bank_deg"
+    )]
     pub y: Vec<f64>,
 }
 

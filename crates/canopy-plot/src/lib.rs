@@ -21,12 +21,23 @@ pub struct PlotError {
 }
 
 /// How a series is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Style {
     /// A connected line.
     Line,
     /// Unconnected points.
     Points,
+    /// A large cross at each point (a target, a nominal case).
+    Marker,
+    /// Vertical bars from zero: `x` is each bar's left edge, `y` its height, all `width` wide
+    /// (a histogram).
+    Bars {
+        /// Bar width in x units.
+        width: f64,
+    },
+    /// Horizontal bars from zero: `y` is the category index into [`Chart::y_categories`],
+    /// `x` the bar's length (a ranking).
+    HBars,
 }
 
 /// One data series.
@@ -40,12 +51,48 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Drawing style.
     pub style: Style,
+    /// Palette index (default: the series' position); series sharing a meaning share a colour.
+    pub color: Option<usize>,
 }
 
 impl Series {
     /// A line series.
     pub fn line(label: &str, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Series { label: label.into(), x, y, style: Style::Line }
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style: Style::Line,
+            color: None,
+        }
+    }
+
+    /// A scatter series.
+    pub fn points(label: &str, x: Vec<f64>, y: Vec<f64>) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style: Style::Points,
+            color: None,
+        }
+    }
+
+    /// A series drawn with `style`.
+    pub fn styled(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Self {
+        Series {
+            label: label.into(),
+            x,
+            y,
+            style,
+            color: None,
+        }
+    }
+
+    /// The same series drawn in palette colour `i`.
+    pub fn with_color(mut self, i: usize) -> Self {
+        self.color = Some(i);
+        self
     }
 }
 
@@ -64,6 +111,10 @@ pub struct Chart {
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (default: the data's, padded).
     pub y_range: Option<(f64, f64)>,
+    /// Names for integer y positions (for [`Style::HBars`]); the y axis then shows these.
+    pub y_categories: Option<Vec<String>>,
+    /// Image size in pixels (default 1000 x 640).
+    pub size: Option<(u32, u32)>,
 }
 
 const PALETTE: [RGBColor; 8] = [
@@ -82,7 +133,12 @@ static FONT: Once = Once::new();
 fn register_font() {
     FONT.call_once(|| {
         let font = epaint_default_fonts::UBUNTU_LIGHT;
-        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
+        for style in [
+            FontStyle::Normal,
+            FontStyle::Bold,
+            FontStyle::Italic,
+            FontStyle::Oblique,
+        ] {
             // registering a valid embedded TTF cannot fail; a failure would show as missing text
             let _ = plotters::style::register_font("sans-serif", style, font);
         }
@@ -93,7 +149,17 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     let mut xr = (f64::INFINITY, f64::NEG_INFINITY);
     let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
     for s in &chart.series {
-        for (x, y) in s.x.iter().zip(&s.y) {
+        // bars reach from zero and across their width
+        let extra: Vec<(f64, f64)> = match s.style {
+            Style::Bars { width } => s.x.iter().map(|x| (x + width, 0.0)).collect(),
+            Style::HBars => s.y.iter().map(|y| (0.0, *y)).collect(),
+            _ => Vec::new(),
+        };
+        for (x, y) in
+            s.x.iter()
+                .zip(&s.y)
+                .chain(extra.iter().map(|(a, b)| (a, b)))
+        {
             if x.is_finite() && y.is_finite() {
                 if let Some((a, b)) = chart.x_range {
                     if *x < a || *x > b {
@@ -114,7 +180,33 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
             r
         }
     };
-    let xr = chart.x_range.unwrap_or(fix(xr));
+    let scatter = chart
+        .series
+        .iter()
+        .any(|s| matches!(s.style, Style::Points | Style::Marker));
+    let xr = chart.x_range.unwrap_or_else(|| {
+        let (a, b) = fix(xr);
+        if scatter {
+            // markers at the extremes stay whole
+            let pad = 0.03 * (b - a);
+            (a - pad, b + pad)
+        } else if chart.y_categories.is_some() {
+            // room for the value printed beside each bar
+            let pad = 0.12 * (b - a);
+            (
+                a - if a < 0.0 { pad } else { 0.0 },
+                b + if b > 0.0 { pad } else { 0.0 },
+            )
+        } else {
+            (a, b)
+        }
+    });
+    if let Some(c) = &chart.y_categories {
+        return (
+            xr,
+            chart.y_range.unwrap_or((-0.6, c.len().max(1) as f64 - 0.4)),
+        );
+    }
     let yr = chart.y_range.unwrap_or_else(|| {
         let (a, b) = fix(yr);
         let pad = 0.05 * (b - a);
@@ -123,29 +215,53 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
     (xr, yr)
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, chart: &Chart) -> Result<(), String>
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    chart: &Chart,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let ((x0, x1), (y0, y1)) = data_range(chart);
+    let categories = chart.y_categories.as_deref();
+    // category names need room: about 8 px a character at 15 px
+    let y_area = categories.map_or(72, |c| {
+        24 + 8 * c.iter().map(|s| s.chars().count()).max().unwrap_or(4) as u32
+    });
     let mut c = ChartBuilder::on(&root)
-        .caption(&chart.title, ("sans-serif", 26))
+        .caption(&chart.title, ("sans-serif", 24))
         .margin(16)
         .x_label_area_size(48)
-        .y_label_area_size(72)
+        .y_label_area_size(y_area)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
-    c.configure_mesh()
-        .x_desc(&chart.x_label)
+    let category_label = |y: &f64| {
+        let i = y.round();
+        match categories {
+            Some(c) if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < c.len() => {
+                c[i as usize].clone()
+            }
+            Some(_) => String::new(),
+            None => format_tick(*y),
+        }
+    };
+    let mut mesh = c.configure_mesh();
+    mesh.x_desc(&chart.x_label)
         .y_desc(&chart.y_label)
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .x_label_formatter(&|x: &f64| format_tick(*x))
+        .y_label_formatter(&category_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235));
+    if let Some(cats) = categories {
+        mesh.y_labels(cats.len().max(1)).disable_y_mesh();
+        // one tick per category: plotters places n ticks evenly over the range
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
     for (i, s) in chart.series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+        let color = PALETTE[s.color.unwrap_or(i) % PALETTE.len()];
+        let labelled = !s.label.is_empty();
         let in_range = |x: &f64| chart.x_range.is_none_or(|(a, b)| *x >= a && *x <= b);
         match s.style {
             Style::Line => {
@@ -153,17 +269,22 @@ where
                 let mut first = true;
                 let mut seg: Vec<(f64, f64)> = Vec::new();
                 let pts = s.x.iter().zip(&s.y).map(|(x, y)| (*x, *y));
-                let mut flush = |seg: &mut Vec<(f64, f64)>, first: &mut bool| -> Result<(), String> {
-                    if seg.is_empty() {
-                        return Ok(());
-                    }
-                    let series = c.draw_series(LineSeries::new(seg.drain(..), color.stroke_width(2))).map_err(|e| e.to_string())?;
-                    if *first {
-                        series.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-                        *first = false;
-                    }
-                    Ok(())
-                };
+                let mut flush =
+                    |seg: &mut Vec<(f64, f64)>, first: &mut bool| -> Result<(), String> {
+                        if seg.is_empty() {
+                            return Ok(());
+                        }
+                        let series = c
+                            .draw_series(LineSeries::new(seg.drain(..), color.stroke_width(2)))
+                            .map_err(|e| e.to_string())?;
+                        if *first && labelled {
+                            series.label(s.label.clone()).legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                            });
+                            *first = false;
+                        }
+                        Ok(())
+                    };
                 for (x, y) in pts {
                     if x.is_finite() && y.is_finite() && in_range(&x) {
                         seg.push((x, y));
@@ -174,21 +295,81 @@ where
                 flush(&mut seg, &mut first)?;
             }
             Style::Points => {
-                let pts: Vec<(f64, f64)> =
-                    s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite() && in_range(x)).map(|(x, y)| (*x, *y)).collect();
-                c.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))
-                    .map_err(|e| e.to_string())?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                let pts = finite(s, &in_range);
+                let drawn = c
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))
+                    .map_err(|e| e.to_string())?;
+                if labelled {
+                    drawn
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                }
+            }
+            Style::Marker => {
+                let pts = finite(s, &in_range);
+                let drawn = c
+                    .draw_series(
+                        pts.into_iter()
+                            .map(|p| Cross::new(p, 9, color.stroke_width(3))),
+                    )
+                    .map_err(|e| e.to_string())?;
+                if labelled {
+                    drawn
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| Cross::new((x + 10, y), 6, color.stroke_width(3)));
+                }
+            }
+            Style::Bars { width } => {
+                let pts = finite(s, &|_| true);
+                let fill = color.mix(0.45).filled();
+                let drawn = c
+                    .draw_series(
+                        pts.into_iter()
+                            .map(|(x, y)| Rectangle::new([(x, 0.0), (x + width, y)], fill)),
+                    )
+                    .map_err(|e| e.to_string())?;
+                if labelled {
+                    drawn.label(s.label.clone()).legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 20, y + 5)], color.mix(0.45).filled())
+                    });
+                }
+                let outline = finite(s, &|_| true);
+                c.draw_series(outline.into_iter().map(|(x, y)| {
+                    Rectangle::new([(x, 0.0), (x + width, y)], color.stroke_width(1))
+                }))
+                .map_err(|e| e.to_string())?;
+            }
+            Style::HBars => {
+                let pts = finite(s, &|_| true);
+                let labels = pts.clone();
+                c.draw_series(pts.into_iter().map(|(x, y)| {
+                    let bar = if x >= 0.0 { color } else { PALETTE[1] };
+                    Rectangle::new([(0.0, y - 0.35), (x, y + 0.35)], bar.mix(0.75).filled())
+                }))
+                .map_err(|e| e.to_string())?;
+                let span = x1 - x0;
+                c.draw_series(labels.into_iter().map(|(x, y)| {
+                    let at = if x >= 0.0 {
+                        x + 0.01 * span
+                    } else {
+                        x - 0.09 * span
+                    };
+                    Text::new(
+                        format!("{x:+.2}"),
+                        (at, y + 0.2),
+                        ("sans-serif", 14).into_font(),
+                    )
+                }))
+                .map_err(|e| e.to_string())?;
             }
         }
     }
-    if chart.series.len() > 1 || chart.series.iter().any(|s| !s.label.is_empty()) {
+    if chart.series.iter().any(|s| !s.label.is_empty()) {
         c.configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 16))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(chart, (x0, x1), (y0, y1)))
             .draw()
             .map_err(|e| e.to_string())?;
     }
@@ -196,13 +377,101 @@ where
     Ok(())
 }
 
-/// Writes `chart` as `<stem>.png` (1000 x 640) and `<stem>.svg` in `dir`.
+/// Writes an RGB buffer as PNG at the encoder's best compression: charts are mostly flat
+/// colour, and this makes them about six times smaller than the bitmap backend's fast setting
+/// (which matters when a report embeds a hundred of them).
+fn encode_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut w = enc.write_header().map_err(|e| e.to_string())?;
+    w.write_image_data(rgb).map_err(|e| e.to_string())?;
+    w.finish().map_err(|e| e.to_string())
+}
+
+/// The corner of the plot the legend hides the fewest data points in (upper right on ties).
+fn legend_corner(chart: &Chart, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    // the legend box spans roughly the outer 40 % of the width and 35 % of the height
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let count = |right: bool, upper: bool| {
+        let mut n = 0usize;
+        for s in &chart.series {
+            for (x, y) in s.x.iter().zip(&s.y) {
+                let fx = (x - x0) / (x1 - x0);
+                let fy = (y - y0) / (y1 - y0);
+                let inx = if right { fx > 0.6 } else { fx < 0.4 };
+                let iny = if upper { fy > 0.65 } else { fy < 0.35 };
+                n += usize::from(inx && iny && fx <= 1.0 && fx >= 0.0 && fy <= 1.0 && fy >= 0.0);
+            }
+        }
+        n
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, right, upper) in corners {
+        let n = count(right, upper);
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
+/// Finite points of a series inside the drawn x range.
+fn finite(s: &Series, in_range: &dyn Fn(&f64) -> bool) -> Vec<(f64, f64)> {
+    s.x.iter()
+        .zip(&s.y)
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && in_range(x))
+        .map(|(x, y)| (*x, *y))
+        .collect()
+}
+
+/// Tick labels without float noise: at most four significant decimals, no trailing zeros.
+fn format_tick(v: f64) -> String {
+    let a = v.abs();
+    // a tick that is zero up to rounding (-2.2e-16) reads as zero
+    if a < 1e-12 {
+        return "0".into();
+    }
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Writes `chart` as `<stem>.png` (default 1000 x 640) and `<stem>.svg` in `dir`.
 pub fn write_chart(chart: &Chart, dir: &Path, stem: &str) -> Result<(), PlotError> {
     register_font();
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    let size = (1000, 640);
-    draw(BitMapBackend::new(&png, size).into_drawing_area(), chart).map_err(|message| PlotError { path: png.display().to_string(), message })?;
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), chart).map_err(|message| PlotError { path: svg.display().to_string(), message })?;
+    let size = chart.size.unwrap_or((1000, 640));
+    let err = |path: &Path, message: String| PlotError {
+        path: path.display().to_string(),
+        message,
+    };
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    draw(
+        BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
+        chart,
+    )
+    .map_err(|m| err(&png, m))?;
+    encode_png(&png, size, &rgb).map_err(|m| err(&png, m))?;
+    draw(SVGBackend::new(&svg, size).into_drawing_area(), chart).map_err(|message| PlotError {
+        path: svg.display().to_string(),
+        message,
+    })?;
     Ok(())
 }

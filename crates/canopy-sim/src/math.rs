@@ -25,7 +25,12 @@ pub struct Quat {
 
 impl Quat {
     /// The identity rotation.
-    pub const IDENTITY: Quat = Quat { w: 1.0, x: 0.0, y: 0.0, z: 0.0 };
+    pub const IDENTITY: Quat = Quat {
+        w: 1.0,
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    };
 
     /// Builds a quaternion from its components (not normalised).
     pub fn new(w: f64, x: f64, y: f64, z: f64) -> Self {
@@ -40,7 +45,12 @@ impl Quat {
         }
         let (s, c) = (0.5 * angle_rad).sin_cos();
         let a = axis / n;
-        Quat { w: c, x: a.x * s, y: a.y * s, z: a.z * s }
+        Quat {
+            w: c,
+            x: a.x * s,
+            y: a.y * s,
+            z: a.z * s,
+        }
     }
 
     /// Quaternion of the rotation matrix `m` (columns are body axes in the inertial frame).
@@ -85,7 +95,12 @@ impl Quat {
 
     /// Reads `[w, x, y, z]` from a slice.
     pub fn from_slice(s: &[f64]) -> Self {
-        Quat { w: s[0], x: s[1], y: s[2], z: s[3] }
+        Quat {
+            w: s[0],
+            x: s[1],
+            y: s[2],
+            z: s[3],
+        }
     }
 
     /// Writes `[w, x, y, z]` into a slice.
@@ -104,12 +119,22 @@ impl Quat {
     /// Unit quaternion in the same direction.
     pub fn normalized(&self) -> Self {
         let n = self.norm();
-        Quat { w: self.w / n, x: self.x / n, y: self.y / n, z: self.z / n }
+        Quat {
+            w: self.w / n,
+            x: self.x / n,
+            y: self.y / n,
+            z: self.z / n,
+        }
     }
 
     /// Conjugate (inverse for a unit quaternion).
     pub fn conj(&self) -> Self {
-        Quat { w: self.w, x: -self.x, y: -self.y, z: -self.z }
+        Quat {
+            w: self.w,
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
     }
 
     /// Hamilton product `self ⊗ o`.
@@ -140,9 +165,19 @@ impl Quat {
 
     /// Time derivative `½ q ⊗ (0, ω_body)`.
     pub fn derivative(&self, omega_body: &Vec3) -> Quat {
-        let o = Quat { w: 0.0, x: omega_body.x, y: omega_body.y, z: omega_body.z };
+        let o = Quat {
+            w: 0.0,
+            x: omega_body.x,
+            y: omega_body.y,
+            z: omega_body.z,
+        };
         let d = self.mul(&o);
-        Quat { w: 0.5 * d.w, x: 0.5 * d.x, y: 0.5 * d.y, z: 0.5 * d.z }
+        Quat {
+            w: 0.5 * d.w,
+            x: 0.5 * d.x,
+            y: 0.5 * d.y,
+            z: 0.5 * d.z,
+        }
     }
 
     /// Small-angle rotation vector of this (unit) quaternion, `2 sign(w) (x, y, z)` refined by

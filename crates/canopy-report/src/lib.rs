@@ -1,0 +1,101 @@
+//! canopy-report: a campaign's summary table turned into the report an EDL team reviews.
+//!
+//! [`build`] computes every statistic into a [`Report`] (recontact probabilities with exact
+//! binomial bounds, load percentiles and margins, deployment conditions against the
+//! qualification box, touchdown ellipses, rank-correlation sensitivities, convergence with N).
+//! [`write`] draws the figures and writes, into one directory: `index.html` (self-contained:
+//! inline styles, figures embedded, no scripts, no network), `summary.md` (the same tables),
+//! `report.json` (the statistics) and `figures/*.png|svg`.
+
+mod analyse;
+mod figures;
+pub mod model;
+mod render;
+
+pub use model::Report;
+
+use canopy_campaign::check::Requirement;
+use canopy_config::ReportSettings;
+use canopy_parquet::TypedColumn;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A failure to write a report.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("{path}: {message}")]
+    Io {
+        /// File or directory.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] canopy_plot::PlotError),
+}
+
+/// What a report is made from.
+#[derive(Clone, Debug)]
+pub struct Input<'a> {
+    /// The summary table (any subset of a campaign's runs).
+    pub table: &'a [TypedColumn],
+    /// The campaign's provenance metadata (Parquet key-value pairs).
+    pub metadata: &'a [(String, String)],
+    /// Part files the table came from.
+    pub parts: usize,
+    /// The campaign directory as the user named it (for replay commands).
+    pub campaign_dir: String,
+    /// The scenario's requirements (empty if it states none or is unavailable).
+    pub requirements: Vec<Requirement>,
+    /// The scenario's report settings.
+    pub settings: ReportSettings,
+    /// Notes for the header.
+    pub notes: Vec<String>,
+    /// When the campaign finished, if known.
+    pub finished_utc: Option<String>,
+    /// When this report is written.
+    pub generated_utc: String,
+    /// Version of the program writing the report.
+    pub report_version: String,
+}
+
+/// Computes the report's statistics (no figures yet).
+pub fn build(input: &Input) -> Report {
+    analyse::build(input)
+}
+
+/// Builds the report and writes every file of it into `dir` (created if missing). Callers that
+/// must never leave a half-written report write into a temporary directory and rename it.
+pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
+    write_into(input, dir)
+}
+
+fn write_into(input: &Input, dir: &Path) -> Result<Report, ReportError> {
+    let io = |path: &Path, e: std::io::Error| ReportError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let figures = dir.join("figures");
+    std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
+    let mut report = build(input);
+    figures::draw(&mut report, input, &figures)?;
+    let doc = render::document(&report);
+    let html = render::html(&doc, &figures).map_err(|e| io(&figures, e))?;
+    let files = [
+        ("index.html", html),
+        ("summary.md", render::markdown(&doc)),
+        (
+            "report.json",
+            serde_json::to_string_pretty(&report)
+                .map_err(|e| io(&dir.join("report.json"), std::io::Error::other(e)))?
+                + "\n",
+        ),
+    ];
+    for (name, text) in files {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(|e| io(&p, e))?;
+    }
+    Ok(report)
+}

@@ -1,0 +1,353 @@
+//! The report's content: every number the HTML, Markdown and JSON show, computed once.
+
+use canopy_stats::Summary;
+use serde::Serialize;
+
+/// A whole report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// Provenance and counts.
+    pub header: Header,
+    /// Every failed run with its reason.
+    pub failed_runs: Vec<FailedRun>,
+    /// The scenario's requirements against these runs.
+    pub requirements: Vec<RequirementResult>,
+    /// Clearance per observed body pair.
+    pub recontact: Vec<PairReport>,
+    /// Loads per observed line.
+    pub loads: Vec<LineReport>,
+    /// Conditions at each deployment.
+    pub deploys: Vec<DeployReport>,
+    /// Touchdown per body.
+    pub touchdown: Vec<TouchdownReport>,
+    /// Which inputs drive each output.
+    pub sensitivity: Vec<SensitivityReport>,
+    /// How the headline statistics move as runs are added.
+    pub convergence: Vec<ConvergenceReport>,
+    /// Figures, in the order shown.
+    pub figures: Vec<Figure>,
+}
+
+/// Provenance and counts.
+#[derive(Clone, Debug, Serialize)]
+pub struct Header {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file as the campaign named it.
+    pub scenario_file: String,
+    /// SHA-256 of the scenario text.
+    pub scenario_sha256: String,
+    /// Dispersion file, if any.
+    pub dispersions_file: Option<String>,
+    /// SHA-256 of the dispersion text.
+    pub dispersions_sha256: Option<String>,
+    /// Campaign seed.
+    pub seed: Option<u64>,
+    /// Runs the campaign has.
+    pub campaign_runs: Option<u64>,
+    /// Runs this report covers (rows read).
+    pub runs_covered: u64,
+    /// Whether some runs of the campaign are not covered.
+    pub partial: bool,
+    /// Part files read.
+    pub parts: usize,
+    /// canopy version that ran the campaign.
+    pub campaign_canopy_version: Option<String>,
+    /// canopy version that wrote the report.
+    pub report_canopy_version: String,
+    /// When the campaign finished (from its manifest), if known.
+    pub campaign_finished_utc: Option<String>,
+    /// When the report was written.
+    pub generated_utc: String,
+    /// Runs by status.
+    pub counts: Counts,
+    /// Campaign directory as given, used in replay commands.
+    pub campaign_dir: String,
+    /// Things the reader should know (missing scenario file, partial coverage).
+    pub notes: Vec<String>,
+}
+
+/// Runs by status.
+#[derive(Clone, Debug, Serialize)]
+pub struct Counts {
+    /// Runs that completed.
+    pub ok: u64,
+    /// Runs that failed.
+    pub failed: u64,
+}
+
+/// A failed run.
+#[derive(Clone, Debug, Serialize)]
+pub struct FailedRun {
+    /// Run index.
+    pub run_id: u64,
+    /// Why it failed.
+    pub reason: String,
+    /// Command that reruns it alone.
+    pub replay: String,
+}
+
+/// One run singled out (a worst case).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunValue {
+    /// Run index.
+    pub run_id: u64,
+    /// The value that singled it out.
+    pub value: f64,
+    /// Command that reruns it alone.
+    pub replay: String,
+}
+
+/// A column's statistics (mirrors [`canopy_stats::Summary`] for serialisation).
+#[derive(Clone, Debug, Serialize)]
+pub struct Stats {
+    /// Values summarised.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub std: f64,
+    /// Minimum.
+    pub min: f64,
+    /// 1st percentile.
+    pub p1: f64,
+    /// Median.
+    pub p50: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// 99.87th percentile.
+    pub p99_87: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl From<Summary> for Stats {
+    fn from(s: Summary) -> Self {
+        Stats {
+            n: s.n,
+            mean: s.mean,
+            std: s.std,
+            min: s.min,
+            p1: s.p1,
+            p50: s.p50,
+            p99: s.p99,
+            p99_87: s.p99_87,
+            max: s.max,
+        }
+    }
+}
+
+/// One requirement on one column.
+#[derive(Clone, Debug, Serialize)]
+pub struct RequirementResult {
+    /// Column.
+    pub column: String,
+    /// Unit of the column.
+    pub unit: String,
+    /// The statistic compared: `max`, `min` or `pNN`.
+    pub statistic: String,
+    /// Its value.
+    pub value: f64,
+    /// `<=` or `>=`.
+    pub op: String,
+    /// The bound.
+    pub bound: f64,
+    /// Distance to the bound on the safe side (negative: violated).
+    pub margin: f64,
+    /// Whether it holds.
+    pub pass: bool,
+    /// Values compared.
+    pub n: usize,
+    /// The run with the worst value.
+    pub worst_run: Option<u64>,
+}
+
+/// Clearance of one body pair.
+#[derive(Clone, Debug, Serialize)]
+pub struct PairReport {
+    /// First body.
+    pub a: String,
+    /// Second body.
+    pub b: String,
+    /// Clearance column.
+    pub column: String,
+    /// Runs with a clearance value.
+    pub n: u64,
+    /// Runs with clearance below zero (recontact).
+    pub recontacts: u64,
+    /// recontacts / n.
+    pub fraction: f64,
+    /// Two-sided 95 % Clopper-Pearson interval on the recontact probability.
+    pub ci95: [f64; 2],
+    /// One-sided 95 % upper bound on the recontact probability.
+    pub upper95: f64,
+    /// The bound in words.
+    pub statement: String,
+    /// Minimum clearance, m.
+    pub clearance_m: Stats,
+    /// Time of closest approach, s.
+    pub time_s: Stats,
+    /// The runs with the smallest clearance.
+    pub worst: Vec<RunValue>,
+}
+
+/// Loads on one line.
+#[derive(Clone, Debug, Serialize)]
+pub struct LineReport {
+    /// Line name.
+    pub line: String,
+    /// Snatch peak, N.
+    pub snatch_n: Stats,
+    /// Opening peak, N.
+    pub opening_n: Stats,
+    /// Overall peak, N.
+    pub peak_n: Stats,
+    /// Requirements on this line's columns.
+    pub margins: Vec<RequirementResult>,
+    /// Runs with the largest overall peak.
+    pub worst: Vec<RunValue>,
+}
+
+/// Conditions at one deployment.
+#[derive(Clone, Debug, Serialize)]
+pub struct DeployReport {
+    /// Deployed body.
+    pub body: String,
+    /// Mach.
+    pub mach: Stats,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: Stats,
+    /// Altitude, m.
+    pub altitude_m: Stats,
+    /// Time, s.
+    pub time_s: Stats,
+    /// The qualification box and the runs outside it.
+    pub envelope: Option<EnvelopeReport>,
+}
+
+/// A deployment box and how the runs sit in it.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnvelopeReport {
+    /// Label.
+    pub label: String,
+    /// Mach range.
+    pub mach: [f64; 2],
+    /// Dynamic pressure range, Pa.
+    pub dynamic_pressure_pa: [f64; 2],
+    /// Runs inside.
+    pub inside: u64,
+    /// Runs outside, with their Mach as value.
+    pub outside: Vec<RunValue>,
+    /// One-sided 95 % upper bound on the probability of deploying outside.
+    pub outside_upper95: f64,
+}
+
+/// A covariance ellipse and how much of the sample it holds.
+#[derive(Clone, Debug, Serialize)]
+pub struct EllipseReport {
+    /// `1-sigma`, `2-sigma`, `3-sigma`, `99 %`.
+    pub label: String,
+    /// Mahalanobis radius.
+    pub k: f64,
+    /// Probability a bivariate normal puts inside.
+    pub probability: f64,
+    /// Semi-major axis (unit of the frame).
+    pub semi_major: f64,
+    /// Semi-minor axis.
+    pub semi_minor: f64,
+    /// Major-axis angle from the first axis towards the second, deg.
+    pub angle_deg: f64,
+    /// Fraction of the runs inside.
+    pub contained: f64,
+}
+
+/// Touchdown of one body.
+#[derive(Clone, Debug, Serialize)]
+pub struct TouchdownReport {
+    /// Body.
+    pub body: String,
+    /// Runs in which it touched down.
+    pub n: usize,
+    /// Impact speed, m/s.
+    pub speed_mps: Stats,
+    /// Downrange, m.
+    pub downrange_m: Stats,
+    /// Crossrange, m.
+    pub crossrange_m: Stats,
+    /// Latitude, deg.
+    pub latitude_deg: Stats,
+    /// Longitude, deg.
+    pub longitude_deg: Stats,
+    /// Ellipses in the downrange/crossrange plane (m), about the mean.
+    pub ellipses_m: Vec<EllipseReport>,
+    /// Ellipses in the longitude/latitude plane (deg), about the mean.
+    pub ellipses_deg: Vec<EllipseReport>,
+    /// The target against this body's points (primary body only).
+    pub target: Option<TargetReport>,
+}
+
+/// Touchdown points against the target.
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetReport {
+    /// Target latitude, deg.
+    pub latitude_deg: f64,
+    /// Target longitude, deg.
+    pub longitude_deg: f64,
+    /// Target downrange, m.
+    pub downrange_m: f64,
+    /// Target crossrange, m.
+    pub crossrange_m: f64,
+    /// Distance from the mean touchdown to the target, m.
+    pub mean_miss_m: f64,
+    /// Median distance of the touchdowns from the target, m.
+    pub median_miss_m: f64,
+    /// 99th percentile distance from the target, m.
+    pub p99_miss_m: f64,
+    /// Whether the target lies inside the 99 % ellipse.
+    pub inside_99: bool,
+}
+
+/// Rank correlations of one output with every input.
+#[derive(Clone, Debug, Serialize)]
+pub struct SensitivityReport {
+    /// Output column.
+    pub output: String,
+    /// Runs used.
+    pub n: usize,
+    /// |rho| above which a correlation is significant at about 95 %.
+    pub threshold: f64,
+    /// (input column, Spearman rho), by decreasing |rho|.
+    pub ranking: Vec<(String, f64)>,
+}
+
+/// One statistic as the campaign grows.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConvergenceReport {
+    /// What it is.
+    pub quantity: String,
+    /// Column.
+    pub column: String,
+    /// Unit.
+    pub unit: String,
+    /// Run counts (the first N runs covered, by run id).
+    pub n: Vec<u64>,
+    /// The statistic at each N.
+    pub value: Vec<f64>,
+    /// 95 % lower bound at each N (order statistics, or Clopper-Pearson; NaN: unbounded).
+    pub lower: Vec<f64>,
+    /// 95 % upper bound at each N (NaN: too few runs to bound it).
+    pub upper: Vec<f64>,
+    /// Runs needed before the upper bound exists (percentiles), if more than N.
+    pub runs_to_bound: Option<u64>,
+}
+
+/// A figure file pair.
+#[derive(Clone, Debug, Serialize)]
+pub struct Figure {
+    /// File stem under `figures/` (`.png` and `.svg`).
+    pub stem: String,
+    /// Section it belongs to.
+    pub section: String,
+    /// Caption.
+    pub caption: String,
+}
