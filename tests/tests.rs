@@ -1,8 +1,10 @@
 //! canopy's integration tests: one binary, one module tree.
 //! - `sim`: the simulator's validation suite against analytic solutions;
 //! - `scenario`: scenario files, the nominal Mars Smart Lander case and the CLI;
-//! - `campaign`: dispersed campaigns: determinism, replay, failure recording.
+//! - `campaign`: dispersed campaigns: determinism, replay, failure recording;
+//! - `report`: campaign statistics and the HTML/Markdown/JSON report.
 
 mod campaign;
+mod report;
 mod scenario;
 mod sim;
