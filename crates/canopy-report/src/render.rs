@@ -111,31 +111,83 @@ fn figures_of<'a>(report: &'a Report, section: &'a str) -> impl Iterator<Item = 
 /// The few sentences a review starts from.
 fn headlines(r: &Report) -> Vec<String> {
     let h = &r.header;
-    let mut out = vec![format!("{} runs covered: {} ok, {} failed.", h.runs_covered, h.counts.ok, h.counts.failed)];
+    let mut out = vec![format!(
+        "{} runs covered: {} ok, {} failed.",
+        h.runs_covered, h.counts.ok, h.counts.failed
+    )];
     if !r.requirements.is_empty() {
         let fails: Vec<&RequirementResult> = r.requirements.iter().filter(|q| !q.pass).collect();
-        let mut s = format!("Requirements: {} of {} checks pass", r.requirements.len() - fails.len(), r.requirements.len());
+        let mut s = format!(
+            "Requirements: {} of {} checks pass",
+            r.requirements.len() - fails.len(),
+            r.requirements.len()
+        );
         if let Some(f) = fails.first() {
-            let _ = write!(s, "; failing: `{}` {} = {} {} against {} {}", f.column, f.statistic, num(f.value), f.unit, f.op, num(f.bound));
+            let _ = write!(
+                s,
+                "; failing: `{}` {} = {} {} against {} {}",
+                f.column,
+                f.statistic,
+                num(f.value),
+                f.unit,
+                f.op,
+                num(f.bound)
+            );
         }
         out.push(s + ".");
     }
     for p in &r.recontact {
         out.push(format!("Recontact {} / {}: {}.", p.a, p.b, p.statement));
     }
-    if let Some(l) = r.loads.iter().filter(|l| l.peak_n.max.is_finite()).max_by(|a, b| a.peak_n.max.total_cmp(&b.peak_n.max)) {
-        let margin = l.margins.iter().filter(|m| m.op == "<=").map(|m| format!(", {} kN below the {} kN limit", kn(m.margin), kn(m.bound))).next().unwrap_or_default();
-        out.push(format!("Highest line load: {} at {} kN (run {}; p99 {} kN){margin}.", l.line, kn(l.peak_n.max), l.worst.first().map_or(0, |w| w.run_id), kn(l.peak_n.p99)));
+    if let Some(l) = r
+        .loads
+        .iter()
+        .filter(|l| l.peak_n.max.is_finite())
+        .max_by(|a, b| a.peak_n.max.total_cmp(&b.peak_n.max))
+    {
+        let margin = l
+            .margins
+            .iter()
+            .filter(|m| m.op == "<=")
+            .map(|m| format!(", {} kN below the {} kN limit", kn(m.margin), kn(m.bound)))
+            .next()
+            .unwrap_or_default();
+        out.push(format!(
+            "Highest line load: {} at {} kN (run {}; p99 {} kN){margin}.",
+            l.line,
+            kn(l.peak_n.max),
+            l.worst.first().map_or(0, |w| w.run_id),
+            kn(l.peak_n.p99)
+        ));
     }
     for d in &r.deploys {
-        let mut s = format!("{} deployment: Mach {} (p1-p99 {}-{}), q {} Pa (p1-p99 {}-{})", d.body, num(d.mach.p50), num(d.mach.p1), num(d.mach.p99), num(d.dynamic_pressure_pa.p50), num(d.dynamic_pressure_pa.p1), num(d.dynamic_pressure_pa.p99));
+        let mut s = format!(
+            "{} deployment: Mach {} (p1-p99 {}-{}), q {} Pa (p1-p99 {}-{})",
+            d.body,
+            num(d.mach.p50),
+            num(d.mach.p1),
+            num(d.mach.p99),
+            num(d.dynamic_pressure_pa.p50),
+            num(d.dynamic_pressure_pa.p1),
+            num(d.dynamic_pressure_pa.p99)
+        );
         if let Some(e) = &d.envelope {
             let n = e.inside + e.outside.len() as u64;
-            let _ = write!(s, "; {} of {n} runs outside \"{}\"", e.outside.len(), e.label);
+            let _ = write!(
+                s,
+                "; {} of {n} runs outside \"{}\"",
+                e.outside.len(),
+                e.label
+            );
         }
         out.push(s + ".");
     }
-    if let Some(t) = r.touchdown.iter().find(|t| t.target.is_some()).or(r.touchdown.first()) {
+    if let Some(t) = r
+        .touchdown
+        .iter()
+        .find(|t| t.target.is_some())
+        .or(r.touchdown.first())
+    {
         if let Some(e) = t.ellipses_m.iter().find(|e| e.label == "99 %") {
             out.push(format!(
                 "{} touchdown: 99 % ellipse {} x {} km (semi-axes); impact speed p99 {} m/s{}.",
@@ -143,7 +195,10 @@ fn headlines(r: &Report) -> Vec<String> {
                 km(e.semi_major),
                 km(e.semi_minor),
                 num(t.speed_mps.p99),
-                t.target.as_ref().map_or(String::new(), |g| format!("; mean {} km from the target", km(g.mean_miss_m)))
+                t.target.as_ref().map_or(String::new(), |g| format!(
+                    "; mean {} km from the target",
+                    km(g.mean_miss_m)
+                ))
             ));
         }
     }

@@ -640,9 +640,20 @@ impl Extremum {
 }
 
 /// Vertex of the parabola through three samples when the middle one is a local maximum.
+///
+/// Only for samples of comparable spacing: through unevenly spaced samples (a step cut short
+/// by an event beside a long one) the parabola's vertex can lie far above anything the
+/// solution reaches (this once reported 2.5 MN on a line carrying 1.2 kN, in 0.5 % of a
+/// 2000-run campaign). Within a spacing ratio of 4 the vertex exceeds the middle sample by at
+/// most 0.8 of the rise to it (0.125 for even spacing); beyond it the sample itself is kept.
 fn parabolic_peak(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
+    const MAX_SPACING_RATIO: f64 = 4.0;
     let [(t0, v0), (t1, v1), (t2, v2)] = *p;
     if !(v1 >= v0 && v1 >= v2) || !(t0 < t1 && t1 < t2) {
+        return None;
+    }
+    let ratio = (t2 - t1) / (t1 - t0);
+    if !(1.0 / MAX_SPACING_RATIO..=MAX_SPACING_RATIO).contains(&ratio) {
         return None;
     }
     let d1 = (v1 - v0) / (t1 - t0);
@@ -1870,5 +1881,30 @@ fn normalize_quaternions(y: &mut [f64], nb: usize) {
                 *v /= n;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parabolic_peak;
+
+    #[test]
+    fn parabolic_peak_finds_the_vertex_of_a_sampled_parabola() {
+        let f = |t: f64| 5.0 - 2.0 * (t - 0.3).powi(2);
+        let p = [(-1.0, f(-1.0)), (0.0, f(0.0)), (1.5, f(1.5))];
+        let (t, v) = parabolic_peak(&p).unwrap();
+        assert!((t - 0.3).abs() < 1e-12 && (v - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn parabolic_peak_refuses_uneven_spacing() {
+        // a step cut short by an event beside a long one: the parabola through these reaches
+        // about 250 from samples no larger than 1
+        let p = [(0.0, 0.0), (1e-3, 1.0), (1.0, 1.0)];
+        assert_eq!(parabolic_peak(&p), None);
+        // within the allowed ratio the overshoot stays below 0.8 of the rise
+        let p = [(0.0, 0.0), (1.0, 1.0), (4.0, 1.0)];
+        let (_, v) = parabolic_peak(&p).unwrap();
+        assert!(v > 1.0 && v <= 1.8, "{v}");
     }
 }
