@@ -161,10 +161,8 @@ fn data_range(chart: &Chart) -> ((f64, f64), (f64, f64)) {
                 .chain(extra.iter().map(|(a, b)| (a, b)))
         {
             if x.is_finite() && y.is_finite() {
-                if let Some((a, b)) = chart.x_range {
-                    if *x < a || *x > b {
-                        continue;
-                    }
+                if chart.x_range.is_some_and(|(a, b)| *x < a || *x > b) {
+                    continue;
                 }
                 xr = (xr.0.min(*x), xr.1.max(*x));
                 yr = (yr.0.min(*y), yr.1.max(*y));
@@ -409,7 +407,9 @@ fn legend_corner(chart: &Chart, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> S
                 let fy = (y - y0) / (y1 - y0);
                 let inx = if right { fx > 0.6 } else { fx < 0.4 };
                 let iny = if upper { fy > 0.65 } else { fy < 0.35 };
-                n += usize::from(inx && iny && fx <= 1.0 && fx >= 0.0 && fy <= 1.0 && fy >= 0.0);
+                n += usize::from(
+                    inx && iny && (0.0..=1.0).contains(&fx) && (0.0..=1.0).contains(&fy),
+                );
             }
         }
         n

@@ -182,25 +182,28 @@ fn headlines(r: &Report) -> Vec<String> {
         }
         out.push(s + ".");
     }
-    if let Some(t) = r
+    let primary = r
         .touchdown
         .iter()
         .find(|t| t.target.is_some())
-        .or(r.touchdown.first())
-    {
-        if let Some(e) = t.ellipses_m.iter().find(|e| e.label == "99 %") {
-            out.push(format!(
-                "{} touchdown: 99 % ellipse {} x {} km (semi-axes); impact speed p99 {} m/s{}.",
-                t.body,
-                km(e.semi_major),
-                km(e.semi_minor),
-                num(t.speed_mps.p99),
-                t.target.as_ref().map_or(String::new(), |g| format!(
-                    "; mean {} km from the target",
-                    km(g.mean_miss_m)
-                ))
-            ));
-        }
+        .or(r.touchdown.first());
+    if let Some((t, e)) = primary.and_then(|t| {
+        t.ellipses_m
+            .iter()
+            .find(|e| e.label == "99 %")
+            .map(|e| (t, e))
+    }) {
+        out.push(format!(
+            "{} touchdown: 99 % ellipse {} x {} km (semi-axes); impact speed p99 {} m/s{}.",
+            t.body,
+            km(e.semi_major),
+            km(e.semi_minor),
+            num(t.speed_mps.p99),
+            t.target.as_ref().map_or(String::new(), |g| format!(
+                "; mean {} km from the target",
+                km(g.mean_miss_m)
+            ))
+        ));
     }
     out
 }

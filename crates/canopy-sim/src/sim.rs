@@ -649,7 +649,7 @@ impl Extremum {
 fn parabolic_peak(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
     const MAX_SPACING_RATIO: f64 = 4.0;
     let [(t0, v0), (t1, v1), (t2, v2)] = *p;
-    if !(v1 >= v0 && v1 >= v2) || !(t0 < t1 && t1 < t2) {
+    if !(v1 >= v0 && v1 >= v2 && t0 < t1 && t1 < t2) {
         return None;
     }
     let ratio = (t2 - t1) / (t1 - t0);
