@@ -157,7 +157,7 @@ pub(crate) fn names_between(t: &Table, prefix: &str, suffix: &str) -> Vec<String
 }
 
 fn stats(v: &[f64]) -> Stats {
-    st::Summary::of(v).into()
+    st::Summary::of(v)
 }
 
 pub(crate) fn build(input: &Input) -> Report {
@@ -635,16 +635,7 @@ fn convergence(t: &Table) -> Vec<ConvergenceReport> {
     let percentile_series =
         |quantity: String, column: String, p: f64| -> Option<ConvergenceReport> {
             let v = t.col(&column)?;
-            let mut r = ConvergenceReport {
-                quantity,
-                unit: t.unit(&column),
-                column,
-                n: Vec::new(),
-                value: Vec::new(),
-                lower: Vec::new(),
-                upper: Vec::new(),
-                runs_to_bound: None,
-            };
+            let mut r = ConvergenceReport::new(quantity, t.unit(&column), column);
             for &n in &grid {
                 let mut s: Vec<f64> = order[..n as usize]
                     .iter()
@@ -706,16 +697,11 @@ fn convergence(t: &Table) -> Vec<ConvergenceReport> {
         let Some(v) = t.col(name) else { continue };
         let pair =
             name["recontact.".len()..name.len() - ".min_clearance_m".len()].replace('.', "/");
-        let mut r = ConvergenceReport {
-            quantity: format!("{pair} recontact probability"),
-            column: name.to_string(),
-            unit: "1".into(),
-            n: Vec::new(),
-            value: Vec::new(),
-            lower: Vec::new(),
-            upper: Vec::new(),
-            runs_to_bound: None,
-        };
+        let mut r = ConvergenceReport::new(
+            format!("{pair} recontact probability"),
+            "1".into(),
+            name.to_string(),
+        );
         for &n in &grid {
             let s: Vec<f64> = order[..n as usize]
                 .iter()

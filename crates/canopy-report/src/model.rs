@@ -98,44 +98,8 @@ pub struct RunValue {
     pub replay: String,
 }
 
-/// A column's statistics (mirrors [`canopy_stats::Summary`] for serialisation).
-#[derive(Clone, Debug, Serialize)]
-pub struct Stats {
-    /// Values summarised.
-    pub n: usize,
-    /// Mean.
-    pub mean: f64,
-    /// Sample standard deviation.
-    pub std: f64,
-    /// Minimum.
-    pub min: f64,
-    /// 1st percentile.
-    pub p1: f64,
-    /// Median.
-    pub p50: f64,
-    /// 99th percentile.
-    pub p99: f64,
-    /// 99.87th percentile.
-    pub p99_87: f64,
-    /// Maximum.
-    pub max: f64,
-}
-
-impl From<Summary> for Stats {
-    fn from(s: Summary) -> Self {
-        Stats {
-            n: s.n,
-            mean: s.mean,
-            std: s.std,
-            min: s.min,
-            p1: s.p1,
-            p50: s.p50,
-            p99: s.p99,
-            p99_87: s.p99_87,
-            max: s.max,
-        }
-    }
-}
+/// A column's statistics.
+pub type Stats = Summary;
 
 /// One requirement on one column.
 #[derive(Clone, Debug, Serialize)]
@@ -339,6 +303,22 @@ pub struct ConvergenceReport {
     pub upper: Vec<f64>,
     /// Runs needed before the upper bound exists (percentiles), if more than N.
     pub runs_to_bound: Option<u64>,
+}
+
+impl ConvergenceReport {
+    /// An empty series for `quantity` of `column`.
+    pub fn new(quantity: String, unit: String, column: String) -> Self {
+        ConvergenceReport {
+            quantity,
+            column,
+            unit,
+            n: Vec::new(),
+            value: Vec::new(),
+            lower: Vec::new(),
+            upper: Vec::new(),
+            runs_to_bound: None,
+        }
+    }
 }
 
 /// A figure file pair.
