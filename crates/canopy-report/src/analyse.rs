@@ -565,30 +565,74 @@ pub(crate) fn sensitivity_outputs(t: &Table) -> Vec<String> {
     out
 }
 
+/// A column's ranks over the ok runs where it is finite, computed once and shared by every
+/// correlation it enters (a campaign of 10^6 runs would otherwise sort each column once per
+/// input-output pair).
+struct Ranked {
+    /// Whether each ok run has a finite value.
+    present: Vec<bool>,
+    /// Ranks of the present values, in row order.
+    ranks: Vec<f64>,
+}
+
+impl Ranked {
+    fn new(v: &[f64], ok: &[bool]) -> Ranked {
+        let present: Vec<bool> = v
+            .iter()
+            .zip(ok)
+            .filter(|(_, o)| **o)
+            .map(|(x, _)| x.is_finite())
+            .collect();
+        let finite: Vec<f64> = v
+            .iter()
+            .zip(ok)
+            .filter(|(x, o)| **o && x.is_finite())
+            .map(|(x, _)| *x)
+            .collect();
+        Ranked {
+            present,
+            ranks: st::ranks(&finite),
+        }
+    }
+}
+
+/// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
+/// the same runs (the usual case), else ranks recomputed over the runs where both are.
+fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yv: &[f64], ok: &[bool]) -> (f64, usize) {
+    if x.present == y.present {
+        return (st::pearson(&x.ranks, &y.ranks), x.ranks.len());
+    }
+    let (a, b): (Vec<f64>, Vec<f64>) = (0..xv.len())
+        .filter(|&i| ok[i])
+        .map(|i| (xv[i], yv[i]))
+        .unzip();
+    let n = a
+        .iter()
+        .zip(&b)
+        .filter(|(p, q)| p.is_finite() && q.is_finite())
+        .count();
+    (st::spearman(&a, &b), n)
+}
+
 fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
-    let inputs: Vec<&str> = t.names().filter(|n| n.starts_with("in.")).collect();
+    let inputs: Vec<(&str, &[f64], Ranked)> = t
+        .names()
+        .filter(|n| n.starts_with("in."))
+        .filter_map(|n| t.col(n).map(|v| (n, v, Ranked::new(v, &t.ok))))
+        .collect();
     sensitivity_outputs(t)
         .into_iter()
         .filter_map(|output| {
             let y = t.col(&output)?;
+            let ry = Ranked::new(y, &t.ok);
             let mut n = 0;
             let mut ranking: Vec<(String, f64)> = inputs
                 .iter()
-                .filter_map(|input| {
-                    let x = t.col(input)?;
-                    // ok runs only; spearman drops the non-finite pairs
-                    let (a, b): (Vec<f64>, Vec<f64>) = (0..y.len())
-                        .filter(|&i| t.ok[i])
-                        .map(|i| (x[i], y[i]))
-                        .unzip();
-                    n = n.max(
-                        a.iter()
-                            .zip(&b)
-                            .filter(|(p, q)| p.is_finite() && q.is_finite())
-                            .count(),
-                    );
-                    let rho = st::spearman(&a, &b);
-                    rho.is_finite().then(|| (input.to_string(), rho))
+                .filter_map(|(name, x, rx)| {
+                    let (rho, m) = rank_correlation(rx, &ry, x, y, &t.ok);
+                    n = n.max(m);
+                    // an input that did not vary (or three runs) has no correlation to rank
+                    (rho.is_finite() && m >= 3).then(|| (name.to_string(), rho))
                 })
                 .collect();
             if ranking.is_empty() {

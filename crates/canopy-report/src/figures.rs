@@ -9,6 +9,28 @@ use std::path::Path;
 
 /// Bars shown in a sensitivity chart.
 const TOP_INPUTS: usize = 10;
+/// Points drawn in one scatter at most: beyond it every k-th run is drawn (statistics and
+/// ellipses always use every run), so a 10^6-run figure stays a few hundred kilobytes.
+const MAX_POINTS: usize = 20_000;
+
+/// Every k-th element, k chosen so at most `max` remain.
+fn thin<T: Copy>(v: &[T], max: usize) -> (Vec<T>, usize) {
+    let k = v.len().div_ceil(max).max(1);
+    (v.iter().step_by(k).copied().collect(), k)
+}
+
+/// A scatter of runs labelled with how many there are and how many are drawn.
+fn scatter(label: &str, x: &[f64], y: &[f64]) -> Series {
+    let pts: Vec<(f64, f64)> = x.iter().copied().zip(y.iter().copied()).collect();
+    let (drawn, k) = thin(&pts, MAX_POINTS);
+    let label = if k > 1 {
+        format!("{label} ({} runs, 1 in {k} drawn)", pts.len())
+    } else {
+        format!("{label} ({} runs)", pts.len())
+    };
+    let (x, y) = drawn.into_iter().unzip();
+    Series::points(&label, x, y)
+}
 
 struct Writer<'a> {
     dir: &'a Path,
@@ -107,6 +129,9 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
             ),
         )?;
         let (x, f) = st::ecdf(&v);
+        // the staircase has two points a run; a few thousand steps draw it exactly enough
+        let (x, _) = thin(&x, 2 * MAX_POINTS / 5);
+        let (f, _) = thin(&f, 2 * MAX_POINTS / 5);
         let chart = Chart {
             title: format!("Minimum clearance, {} / {}: empirical CDF", p.a, p.b),
             x_label: "minimum clearance (m)".into(),
@@ -133,10 +158,10 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
             title: format!("Closest approach, {} / {}", p.a, p.b),
             x_label: "time of closest approach (s)".into(),
             y_label: "minimum clearance (m)".into(),
-            series: vec![Series::points(
+            series: vec![scatter(
                 "runs",
-                pts.iter().map(|p| p.1).collect(),
-                pts.iter().map(|p| p.2).collect(),
+                &pts.iter().map(|p| p.1).collect::<Vec<_>>(),
+                &pts.iter().map(|p| p.2).collect::<Vec<_>>(),
             )],
             ..Default::default()
         };
@@ -211,10 +236,10 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
                 &format!("deploy.{}.mach", d.body),
                 &format!("deploy.{}.dynamic_pressure_pa", d.body),
             );
-            chart.series.push(Series::points(
-                &format!("{} ({} runs)", d.body, pts.len()),
-                pts.iter().map(|p| p.1).collect(),
-                pts.iter().map(|p| p.2).collect(),
+            chart.series.push(scatter(
+                &d.body,
+                &pts.iter().map(|p| p.1).collect::<Vec<_>>(),
+                &pts.iter().map(|p| p.2).collect::<Vec<_>>(),
             ));
         }
         for d in &report.deploys {
@@ -260,11 +285,7 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
             let (x, y): (Vec<f64>, Vec<f64>) =
                 pts.iter().map(|p| (p.1 * scale, p.2 * scale)).unzip();
             let (m, cov) = st::mean_cov2(&x, &y);
-            let mut series = vec![Series::points(
-                &format!("touchdown ({} runs)", x.len()),
-                x,
-                y,
-            )];
+            let mut series = vec![scatter("touchdown", &x, &y)];
             for (label, k) in ellipse_levels() {
                 let (ex, ey) = st::Ellipse::new(m, cov, k).outline(120);
                 series.push(Series::line(&format!("{label} ellipse"), ex, ey));
