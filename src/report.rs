@@ -6,44 +6,27 @@ use canopy_campaign::check as req;
 use std::path::{Path, PathBuf};
 
 /// `canopy report DIR [--out OUT] [--scenario FILE]`.
-pub fn report(
-    dir: &Path,
-    out: Option<PathBuf>,
-    scenario: Option<PathBuf>,
-    quiet: bool,
-) -> Result<(), Failure> {
+pub fn report(dir: &Path, out: Option<PathBuf>, scenario: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
     let table = canopy_campaign::read_campaign(dir).map_err(|e| input(anyhow!(e)))?;
     let out = out.unwrap_or_else(|| dir.join("report"));
     // the manifest is absent in a directory of shards not yet merged; only its date is used
     let finished_utc = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|m| {
-            m["finished_utc"]
-                .as_str()
-                .or(m["merged_utc"].as_str())
-                .map(str::to_string)
-        });
+        .and_then(|m| m["finished_utc"].as_str().or(m["merged_utc"].as_str()).map(str::to_string));
     let mut notes = Vec::new();
     let recorded = table.meta("canopy.scenario_file").map(PathBuf::from);
     let (requirements, settings) = match (&scenario, &recorded) {
         // a scenario named on the command line must load
         (Some(file), _) => {
             let loaded = canopy_config::load_scenario(file).map_err(input)?;
-            if table.meta("canopy.scenario_sha256")
-                != Some(canopy_campaign::sha256_hex(&loaded.text).as_str())
-            {
+            if table.meta("canopy.scenario_sha256") != Some(canopy_campaign::sha256_hex(&loaded.text).as_str()) {
                 notes.push(format!("requirements, envelopes and target from {}, which differs from the scenario the campaign ran", file.display()));
             }
             scenario_context(file, &loaded)?
         }
         (None, Some(file)) => match canopy_config::load_scenario(file) {
-            Ok(loaded)
-                if table.meta("canopy.scenario_sha256")
-                    == Some(canopy_campaign::sha256_hex(&loaded.text).as_str()) =>
-            {
-                scenario_context(file, &loaded)?
-            }
+            Ok(loaded) if table.meta("canopy.scenario_sha256") == Some(canopy_campaign::sha256_hex(&loaded.text).as_str()) => scenario_context(file, &loaded)?,
             Ok(_) => {
                 notes.push(format!("{} has changed since the campaign ran, so its requirements, envelopes and target are not shown (name a scenario with --scenario to use one)", file.display()));
                 Default::default()
@@ -94,19 +77,12 @@ pub fn report(
             say!("recontact {} / {}: {}", p.a, p.b, p.statement);
         }
         let failing = report.requirements.iter().filter(|r| !r.pass).count();
-        say!(
-            "requirements: {} of {} checks pass",
-            report.requirements.len() - failing,
-            report.requirements.len()
-        );
+        say!("requirements: {} of {} checks pass", report.requirements.len() - failing, report.requirements.len());
     }
     Ok(())
 }
 
-fn scenario_context(
-    file: &Path,
-    loaded: &canopy_config::LoadedScenario,
-) -> Result<(Vec<req::Requirement>, canopy_config::ReportSettings), Failure> {
+fn scenario_context(file: &Path, loaded: &canopy_config::LoadedScenario) -> Result<(Vec<req::Requirement>, canopy_config::ReportSettings), Failure> {
     let reqs = match &loaded.requirements {
         Some(v) => req::parse(v).map_err(|e| input(anyhow!("{}: {e}", file.display())))?,
         None => Vec::new(),

@@ -100,24 +100,16 @@ pub struct Campaign<'a> {
 /// Writes JSON to a hidden temporary name beside `path`, then renames it into place, so a reader
 /// never sees a half-written manifest.
 fn write_json_atomic(path: &Path, value: &serde_json::Value) -> Result<(), CampaignError> {
-    let io = |p: &Path, e: std::io::Error| CampaignError::Io {
-        path: p.to_path_buf(),
-        message: e.to_string(),
-    };
+    let io = |p: &Path, e: std::io::Error| CampaignError::Io { path: p.to_path_buf(), message: e.to_string() };
     let tmp = canopy_parquet::temp_name(path);
-    let text = serde_json::to_string_pretty(value)
-        .map_err(|e| CampaignError::Settings(e.to_string()))?
-        + "\n";
+    let text = serde_json::to_string_pretty(value).map_err(|e| CampaignError::Settings(e.to_string()))? + "\n";
     std::fs::write(&tmp, text).map_err(|e| io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
 /// Hex SHA-256 of a file's text, as recorded in manifests and Parquet provenance.
 pub fn sha256_hex(text: &str) -> String {
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 impl<'a> Campaign<'a> {
@@ -126,13 +118,7 @@ impl<'a> Campaign<'a> {
     pub fn new(source: &'a ScenarioSource, dispersions: Option<&'a DispersionFile>) -> Self {
         let inputs = dispersions.map(|d| d.input_names()).unwrap_or_default();
         let columns = schema::columns(&source.base().scenario, &inputs);
-        Campaign {
-            source,
-            dispersions,
-            inputs,
-            columns,
-            panic_at: None,
-        }
+        Campaign { source, dispersions, inputs, columns, panic_at: None }
     }
 
     /// Fault injection for tests: run `index` panics inside the simulation step.
@@ -152,16 +138,10 @@ impl<'a> Campaign<'a> {
         };
         let mut doc = self.source.document.clone();
         match d.apply(seed, index, &mut doc) {
-            Err(e) => (
-                vec![f64::NAN; self.inputs.len()],
-                Err(format!("dispersion: {e}")),
-            ),
+            Err(e) => (vec![f64::NAN; self.inputs.len()], Err(format!("dispersion: {e}"))),
             Ok(applied) => {
                 let values = applied.iter().map(|(_, v)| *v).collect();
-                let built =
-                    self.source.build(&doc).map(|l| l.scenario).map_err(|e| {
-                        format!("invalid dispersed scenario: {}: {}", e.path, e.message)
-                    });
+                let built = self.source.build(&doc).map(|l| l.scenario).map_err(|e| format!("invalid dispersed scenario: {}: {}", e.path, e.message));
                 (values, built)
             }
         }
@@ -183,19 +163,11 @@ impl<'a> Campaign<'a> {
                 sim.run().map_err(|e| e.to_string())
             }))
             .unwrap_or_else(|p| {
-                let msg = p
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_default();
+                let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
                 Err(format!("panic: {msg}"))
             })
         });
-        RunRecord {
-            run_id: index,
-            inputs,
-            result,
-        }
+        RunRecord { run_id: index, inputs, result }
     }
 
     /// Summary table of some records (one row each, in the given order).
@@ -206,31 +178,16 @@ impl<'a> Campaign<'a> {
     /// Key-value provenance for part files.
     pub fn provenance(&self, settings: &Settings) -> Vec<(String, String)> {
         let mut m = vec![
-            (
-                "canopy.version".to_string(),
-                env!("CARGO_PKG_VERSION").to_string(),
-            ),
+            ("canopy.version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
             ("canopy.schema_version".into(), SCHEMA_VERSION.into()),
             ("canopy.seed".into(), settings.seed.to_string()),
             ("canopy.runs".into(), settings.runs.to_string()),
-            (
-                "canopy.scenario".into(),
-                self.source.base().scenario.name.clone(),
-            ),
-            (
-                "canopy.scenario_file".into(),
-                self.source.file.display().to_string(),
-            ),
-            (
-                "canopy.scenario_sha256".into(),
-                sha256_hex(&self.source.text),
-            ),
+            ("canopy.scenario".into(), self.source.base().scenario.name.clone()),
+            ("canopy.scenario_file".into(), self.source.file.display().to_string()),
+            ("canopy.scenario_sha256".into(), sha256_hex(&self.source.text)),
         ];
         if let Some(d) = self.dispersions {
-            m.push((
-                "canopy.dispersions_file".into(),
-                d.file.display().to_string(),
-            ));
+            m.push(("canopy.dispersions_file".into(), d.file.display().to_string()));
             m.push(("canopy.dispersions_sha256".into(), sha256_hex(&d.text)));
         }
         m
@@ -253,26 +210,16 @@ impl<'a> Campaign<'a> {
     /// and a manifest. A directory that already holds the same campaign is resumed: batches whose
     /// part files are complete are kept, the rest are run, so a killed campaign loses at most
     /// the batches in flight and the final files equal an uninterrupted run's.
-    pub fn run(
-        &self,
-        settings: &Settings,
-        out: &Path,
-        progress: &mut dyn FnMut(Progress),
-    ) -> Result<serde_json::Value, CampaignError> {
+    pub fn run(&self, settings: &Settings, out: &Path, progress: &mut dyn FnMut(Progress)) -> Result<serde_json::Value, CampaignError> {
         if settings.batch_size == 0 {
             return Err(CampaignError::Settings("batch size must be > 0".into()));
         }
         if let Some((i, n)) = settings.shard {
             if n == 0 || i >= n {
-                return Err(CampaignError::Settings(format!(
-                    "shard {i}/{n}: need 0 <= I < N"
-                )));
+                return Err(CampaignError::Settings(format!("shard {i}/{n}: need 0 <= I < N")));
             }
         }
-        let io = |path: &Path, e: std::io::Error| CampaignError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
+        let io = |path: &Path, e: std::io::Error| CampaignError::Io { path: path.to_path_buf(), message: e.to_string() };
         let summary = out.join("summary");
         std::fs::create_dir_all(&summary).map_err(|e| io(&summary, e))?;
         let identity = self.identity(settings);
@@ -297,18 +244,12 @@ impl<'a> Campaign<'a> {
             if let Some(t) = settings.threads {
                 b = b.num_threads(t);
             }
-            b.build()
-                .map_err(|e| CampaignError::Settings(e.to_string()))?
+            b.build().map_err(|e| CampaignError::Settings(e.to_string()))?
         };
         let started = time::now_rfc3339();
         let clock = Instant::now();
         let meta = self.provenance(settings);
-        let write_manifest = |complete: bool,
-                              ok: u64,
-                              failed: u64,
-                              parts: &[serde_json::Value],
-                              resumed: u64|
-         -> Result<serde_json::Value, CampaignError> {
+        let write_manifest = |complete: bool, ok: u64, failed: u64, parts: &[serde_json::Value], resumed: u64| -> Result<serde_json::Value, CampaignError> {
             let mut m = identity.clone();
             let extra = json!({
                 "canopy_version": env!("CARGO_PKG_VERSION"),
@@ -350,12 +291,7 @@ impl<'a> Campaign<'a> {
                     counts
                 }
                 None => {
-                    let records: Vec<RunRecord> = pool.install(|| {
-                        (start..end)
-                            .into_par_iter()
-                            .map(|i| self.run_one(settings.seed, i, None))
-                            .collect()
-                    });
+                    let records: Vec<RunRecord> = pool.install(|| (start..end).into_par_iter().map(|i| self.run_one(settings.seed, i, None)).collect());
                     let f = records.iter().filter(|r| r.result.is_err()).count() as u64;
                     let mut m = meta.clone();
                     m.push(("canopy.first_run".into(), start.to_string()));
@@ -366,15 +302,8 @@ impl<'a> Campaign<'a> {
             };
             failed += f;
             ok += n_ok;
-            parts.push(
-                json!({"file": format!("summary/{name}"), "first_run": start, "last_run": end - 1}),
-            );
-            progress(Progress {
-                done: ok + failed,
-                total: shard_runs(settings),
-                failed,
-                elapsed_s: clock.elapsed().as_secs_f64(),
-            });
+            parts.push(json!({"file": format!("summary/{name}"), "first_run": start, "last_run": end - 1}));
+            progress(Progress { done: ok + failed, total: shard_runs(settings), failed, elapsed_s: clock.elapsed().as_secs_f64() });
         }
         write_manifest(true, ok, failed, &parts, resumed)
     }
@@ -383,37 +312,18 @@ impl<'a> Campaign<'a> {
 /// Runs in this shard (all runs when unsharded).
 fn shard_runs(s: &Settings) -> u64 {
     let batches = s.runs.div_ceil(s.batch_size);
-    (0..batches)
-        .filter(|b| s.shard.is_none_or(|(i, n)| b % n == i))
-        .map(|b| (b * s.batch_size + s.batch_size).min(s.runs) - b * s.batch_size)
-        .sum()
+    (0..batches).filter(|b| s.shard.is_none_or(|(i, n)| b % n == i)).map(|b| (b * s.batch_size + s.batch_size).min(s.runs) - b * s.batch_size).sum()
 }
 
 /// A part file already written by this campaign for runs `start..end`: its (failed, ok) counts.
-fn existing_part(
-    path: &Path,
-    meta: &[(String, String)],
-    start: u64,
-    end: u64,
-) -> Option<(u64, u64)> {
+fn existing_part(path: &Path, meta: &[(String, String)], start: u64, end: u64) -> Option<(u64, u64)> {
     if !path.exists() {
         return None;
     }
     let t = canopy_parquet::read_table(path).ok()?;
-    let get = |k: &str| {
-        t.metadata
-            .iter()
-            .find(|(a, _)| a == k)
-            .map(|(_, v)| v.as_str())
-    };
-    let same = meta
-        .iter()
-        .filter(|(k, _)| k != "canopy.version")
-        .all(|(k, v)| get(k) == Some(v.as_str()));
-    if !same
-        || get("canopy.first_run") != Some(&start.to_string())
-        || get("canopy.last_run") != Some(&(end - 1).to_string())
-    {
+    let get = |k: &str| t.metadata.iter().find(|(a, _)| a == k).map(|(_, v)| v.as_str());
+    let same = meta.iter().filter(|(k, _)| k != "canopy.version").all(|(k, v)| get(k) == Some(v.as_str()));
+    if !same || get("canopy.first_run") != Some(&start.to_string()) || get("canopy.last_run") != Some(&(end - 1).to_string()) {
         return None;
     }
     let status = t.columns.iter().find(|c| c.name == "status")?;
@@ -448,47 +358,26 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
     let summary = dir.join("summary");
     let files = part_files(&summary)?;
     if files.is_empty() {
-        return Err(CampaignError::Settings(format!(
-            "{}: no part files",
-            summary.display()
-        )));
+        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
     }
-    let keys = [
-        "canopy.seed",
-        "canopy.runs",
-        "canopy.scenario_sha256",
-        "canopy.dispersions_sha256",
-        "canopy.schema_version",
-    ];
+    let keys = ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version"];
     let mut first_meta: Option<Vec<Option<String>>> = None;
     let mut ranges = Vec::new();
     let (mut ok, mut failed) = (0u64, 0u64);
     for f in &files {
         let t = canopy_parquet::read_table(f)?;
-        let get = |k: &str| {
-            t.metadata
-                .iter()
-                .find(|(a, _)| a == k)
-                .map(|(_, v)| v.clone())
-        };
+        let get = |k: &str| t.metadata.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
         let m: Vec<Option<String>> = keys.iter().map(|k| get(k)).collect();
         match &first_meta {
             None => first_meta = Some(m),
             Some(fm) if *fm != m => {
-                return Err(CampaignError::Settings(format!(
-                    "{}: belongs to another campaign than {}",
-                    f.display(),
-                    files[0].display()
-                )));
+                return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {}", f.display(), files[0].display())));
             }
             _ => {}
         }
         let num = |k: &str| get(k).and_then(|v| v.parse::<u64>().ok());
         let (Some(a), Some(b)) = (num("canopy.first_run"), num("canopy.last_run")) else {
-            return Err(CampaignError::Settings(format!(
-                "{}: no run range in its metadata",
-                f.display()
-            )));
+            return Err(CampaignError::Settings(format!("{}: no run range in its metadata", f.display())));
         };
         ranges.push((a, b));
         if let Some(c) = t.columns.iter().find(|c| c.name == "status") {
@@ -517,13 +406,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
     if next < runs {
         missing.push((next, runs - 1));
     }
-    let report = MergeReport {
-        runs,
-        missing,
-        duplicated,
-        parts: files.len(),
-        counts: (ok, failed),
-    };
+    let report = MergeReport { runs, missing, duplicated, parts: files.len(), counts: (ok, failed) };
     if report.missing.is_empty() && report.duplicated.is_empty() {
         let manifest = json!({
             "schema_version": fm[4],
@@ -540,11 +423,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
         });
         let mut merged = manifest;
         // carry the file names from a shard manifest so replay and check can find the inputs
-        if let Some(shard) = merged["shard_manifests"]
-            .as_array()
-            .and_then(|a| a.first())
-            .and_then(|v| v.as_str())
-        {
+        if let Some(shard) = merged["shard_manifests"].as_array().and_then(|a| a.first()).and_then(|v| v.as_str()) {
             if let Ok(text) = std::fs::read_to_string(dir.join(shard)) {
                 let sm: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
                 for k in ["scenario_file", "dispersions_file", "batch_size"] {
@@ -560,17 +439,9 @@ pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
 /// The complete part files (`part-*.parquet`, not temporary names) in a summary folder, sorted.
 fn part_files(summary: &Path) -> Result<Vec<PathBuf>, CampaignError> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(summary)
-        .map_err(|e| CampaignError::Io {
-            path: summary.to_path_buf(),
-            message: e.to_string(),
-        })?
+        .map_err(|e| CampaignError::Io { path: summary.to_path_buf(), message: e.to_string() })?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name().is_some_and(|n| {
-                n.to_string_lossy().starts_with("part-")
-                    && n.to_string_lossy().ends_with(".parquet")
-            })
-        })
+        .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("part-") && n.to_string_lossy().ends_with(".parquet")))
         .collect();
     files.sort();
     Ok(files)
@@ -590,10 +461,7 @@ pub struct CampaignTable {
 impl CampaignTable {
     /// A provenance value by key.
     pub fn meta(&self, key: &str) -> Option<&str> {
-        self.metadata
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
+        self.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 }
 
@@ -608,51 +476,24 @@ pub fn read_campaign(dir: &Path) -> Result<CampaignTable, CampaignError> {
     let summary = dir.join("summary");
     let files = part_files(&summary)?;
     if files.is_empty() {
-        return Err(CampaignError::Settings(format!(
-            "{}: no part files",
-            summary.display()
-        )));
+        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
     }
-    let identity = [
-        "canopy.seed",
-        "canopy.runs",
-        "canopy.scenario_sha256",
-        "canopy.dispersions_sha256",
-        "canopy.schema_version",
-    ];
+    let identity = ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version"];
     let mut out: Vec<TypedColumn> = Vec::new();
     let mut metadata = Vec::new();
     let mut ranges: Vec<(u64, u64, PathBuf)> = Vec::new();
     for f in &files {
         let t = canopy_parquet::read_table(f)?;
-        let get = |m: &[(String, String)], k: &str| {
-            m.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone())
-        };
+        let get = |m: &[(String, String)], k: &str| m.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
         if out.is_empty() {
-            metadata = t
-                .metadata
-                .iter()
-                .filter(|(k, _)| k != "canopy.first_run" && k != "canopy.last_run")
-                .cloned()
-                .collect();
-        } else if let Some(k) = identity
-            .iter()
-            .find(|k| get(&metadata, k) != get(&t.metadata, k))
-        {
-            return Err(CampaignError::Settings(format!(
-                "{}: belongs to another campaign than {} ({k} differs)",
-                f.display(),
-                files[0].display()
-            )));
+            metadata = t.metadata.iter().filter(|(k, _)| k != "canopy.first_run" && k != "canopy.last_run").cloned().collect();
+        } else if let Some(k) = identity.iter().find(|k| get(&metadata, k) != get(&t.metadata, k)) {
+            return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", f.display(), files[0].display())));
         }
         let num = |k: &str| get(&t.metadata, k).and_then(|v| v.parse::<u64>().ok());
         if let (Some(a), Some(b)) = (num("canopy.first_run"), num("canopy.last_run")) {
             if let Some((_, _, other)) = ranges.iter().find(|(x, y, _)| a <= *y && *x <= b) {
-                return Err(CampaignError::Settings(format!(
-                    "{}: covers runs {a}..={b}, which {} also covers",
-                    f.display(),
-                    other.display()
-                )));
+                return Err(CampaignError::Settings(format!("{}: covers runs {a}..={b}, which {} also covers", f.display(), other.display())));
             }
             ranges.push((a, b, f.clone()));
         }
@@ -666,18 +507,10 @@ pub fn read_campaign(dir: &Path) -> Result<CampaignTable, CampaignError> {
                 (Values::U64(x), Values::U64(y)) => x.extend(y),
                 (Values::Text(x), Values::Text(y)) => x.extend(y),
                 _ => {
-                    return Err(CampaignError::Settings(format!(
-                        "{}: column {} changes type between part files",
-                        f.display(),
-                        a.name
-                    )));
+                    return Err(CampaignError::Settings(format!("{}: column {} changes type between part files", f.display(), a.name)));
                 }
             }
         }
     }
-    Ok(CampaignTable {
-        columns: out,
-        metadata,
-        parts: files.len(),
-    })
+    Ok(CampaignTable { columns: out, metadata, parts: files.len() })
 }

@@ -33,11 +33,7 @@ pub struct IndexError {
 }
 
 fn child(parent: &str, key: &str) -> String {
-    if parent.is_empty() {
-        key.to_string()
-    } else {
-        format!("{parent}.{key}")
-    }
+    if parent.is_empty() { key.to_string() } else { format!("{parent}.{key}") }
 }
 
 impl PathIndex {
@@ -47,19 +43,9 @@ impl PathIndex {
         let mut stack: Vec<Frame> = Vec::new();
         let mut parser = Parser::new_from_str(text);
         while let Some(ev) = parser.next_event() {
-            let (ev, span) = ev.map_err(|e| IndexError {
-                line: e.marker().line(),
-                col: e.marker().col() + 1,
-                message: e.info().to_string(),
-            })?;
+            let (ev, span) = ev.map_err(|e| IndexError { line: e.marker().line(), col: e.marker().col() + 1, message: e.info().to_string() })?;
             let at = (span.start.line(), span.start.col() + 1);
-            let starts_node = matches!(
-                ev,
-                Event::Scalar(..)
-                    | Event::MappingStart(..)
-                    | Event::SequenceStart(..)
-                    | Event::Alias(..)
-            );
+            let starts_node = matches!(ev, Event::Scalar(..) | Event::MappingStart(..) | Event::SequenceStart(..) | Event::Alias(..));
             let mut node_path = None;
             if starts_node {
                 match stack.last_mut() {
@@ -86,18 +72,10 @@ impl PathIndex {
             match ev {
                 Event::MappingStart(..) | Event::SequenceStart(..) => {
                     if stack.len() >= MAX_DEPTH {
-                        return Err(IndexError {
-                            line: at.0,
-                            col: at.1,
-                            message: format!("nested deeper than {MAX_DEPTH} levels"),
-                        });
+                        return Err(IndexError { line: at.0, col: at.1, message: format!("nested deeper than {MAX_DEPTH} levels") });
                     }
                     let path = node_path.unwrap_or_else(|| "?".into());
-                    stack.push(if matches!(ev, Event::MappingStart(..)) {
-                        Frame::Map { path, key: None }
-                    } else {
-                        Frame::Seq { path, next: 0 }
-                    });
+                    stack.push(if matches!(ev, Event::MappingStart(..)) { Frame::Map { path, key: None } } else { Frame::Seq { path, next: 0 } });
                 }
                 Event::MappingEnd | Event::SequenceEnd => {
                     stack.pop();

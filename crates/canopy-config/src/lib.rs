@@ -55,32 +55,17 @@ pub fn load_scenario(path: &Path) -> Result<LoadedScenario, ConfigError> {
 /// A serde YAML error as a located [`ConfigError`] in `file` (serde's own trailing
 /// " at line L column C" dropped, since the location leads the message).
 pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {
-    let (line, column) = e
-        .location()
-        .map(|l| (l.line(), l.column()))
-        .unwrap_or((1, 1));
+    let (line, column) = e.location().map(|l| (l.line(), l.column())).unwrap_or((1, 1));
     let mut message = e.to_string();
     if let Some(i) = message.rfind(" at line ") {
         message.truncate(i);
     }
-    ConfigError {
-        file: file.to_path_buf(),
-        line,
-        column,
-        path: String::new(),
-        message,
-    }
+    ConfigError { file: file.to_path_buf(), line, column, path: String::new(), message }
 }
 
 /// A YAML syntax error found while indexing `file`, as a located [`ConfigError`].
 pub fn syntax_error(file: &Path, e: index::IndexError) -> ConfigError {
-    ConfigError {
-        file: file.to_path_buf(),
-        line: e.line,
-        column: e.col,
-        path: String::new(),
-        message: format!("YAML syntax: {}", e.message),
-    }
+    ConfigError { file: file.to_path_buf(), line: e.line, column: e.col, path: String::new(), message: format!("YAML syntax: {}", e.message) }
 }
 
 /// Reads a scenario file once, for building many dispersed variants of it.
@@ -91,32 +76,16 @@ pub fn load_source(path: &Path) -> Result<ScenarioSource, ConfigError> {
 
 /// Reads a text file with the size and encoding checks every input gets.
 pub fn read_text(path: &Path) -> Result<String, ConfigError> {
-    let fail = |message: String| ConfigError {
-        file: path.to_path_buf(),
-        line: 0,
-        column: 0,
-        path: String::new(),
-        message,
-    };
+    let fail = |message: String| ConfigError { file: path.to_path_buf(), line: 0, column: 0, path: String::new(), message };
     let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read: {e}")))?;
     if meta.len() > MAX_FILE_BYTES {
-        return Err(fail(format!(
-            "file is {} bytes, more than the {} accepted",
-            meta.len(),
-            MAX_FILE_BYTES
-        )));
+        return Err(fail(format!("file is {} bytes, more than the {} accepted", meta.len(), MAX_FILE_BYTES)));
     }
     let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read: {e}")))?;
     String::from_utf8(bytes).map_err(|e| {
         let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         let line = upto.iter().filter(|b| **b == b'\n').count() + 1;
         let col = upto.iter().rev().take_while(|b| **b != b'\n').count() + 1;
-        ConfigError {
-            file: path.to_path_buf(),
-            line,
-            column: col,
-            path: String::new(),
-            message: "not valid UTF-8 text".into(),
-        }
+        ConfigError { file: path.to_path_buf(), line, column: col, path: String::new(), message: "not valid UTF-8 text".into() }
     })
 }

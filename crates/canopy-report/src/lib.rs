@@ -73,10 +73,7 @@ pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
 }
 
 fn write_into(input: &Input, dir: &Path) -> Result<Report, ReportError> {
-    let io = |path: &Path, e: std::io::Error| ReportError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
+    let io = |path: &Path, e: std::io::Error| ReportError::Io { path: path.to_path_buf(), message: e.to_string() };
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
     let mut report = build(input);
@@ -86,12 +83,7 @@ fn write_into(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     let files = [
         ("index.html", html),
         ("summary.md", render::markdown(&doc)),
-        (
-            "report.json",
-            serde_json::to_string_pretty(&report)
-                .map_err(|e| io(&dir.join("report.json"), std::io::Error::other(e)))?
-                + "\n",
-        ),
+        ("report.json", serde_json::to_string_pretty(&report).map_err(|e| io(&dir.join("report.json"), std::io::Error::other(e)))? + "\n"),
     ];
     for (name, text) in files {
         let p = dir.join(name);
