@@ -57,7 +57,9 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
     }
     let exe = std::env::current_exe().map_err(|e| input(anyhow!(e)))?;
     let cwd = std::env::current_dir().map_err(|e| input(anyhow!(e)))?;
-    let abs = |p: &Path| if p.is_absolute() { p.to_path_buf() } else { cwd.join(p) };
+    let abs = |p: &Path| {
+        if p.is_absolute() { p.to_path_buf() } else { cwd.join(p) }
+    };
     let (exe, disp, out) = (exe.display().to_string(), abs(&a.dispersions).display().to_string(), abs(&a.out).display().to_string());
     let scenario = a.scenario.as_ref().map(|s| format!(" {}", abs(s).display())).unwrap_or_default();
     let wall = a.max_run_wall_s.map(|w| format!(" --max-run-wall-s {w}")).unwrap_or_default();

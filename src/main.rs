@@ -23,6 +23,7 @@ macro_rules! say_block {
 mod campaign;
 mod figures;
 mod provenance;
+mod report;
 mod summary;
 
 use anyhow::Context;
@@ -145,6 +146,21 @@ enum Command {
         /// Campaign directory.
         dir: PathBuf,
     },
+    /// Statistical report of a campaign (any set of its part files): HTML, Markdown, JSON, figures.
+    Report {
+        /// Campaign directory.
+        dir: PathBuf,
+        /// Output directory (default DIR/report).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Scenario whose requirements, deployment envelopes and target to show (default: the
+        /// one the campaign ran, if it is unchanged).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Re-run one run of a campaign alone, with its time history and figures.
     Replay {
         /// Campaign directory.
@@ -216,6 +232,7 @@ fn main() -> ExitCode {
             max_run_wall_s,
         }),
         Command::Check { dir } => campaign::check(&dir),
+        Command::Report { dir, out, scenario, quiet } => report::report(&dir, out, scenario, quiet),
         Command::Replay { dir, run, out, history_rate, quiet } => campaign::replay(&dir, run, out, history_rate, quiet),
     };
     match result {

@@ -93,11 +93,7 @@ pub fn matches(pattern: &str, name: &str) -> bool {
     true
 }
 
-/// Nearest-rank percentile of sorted values.
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let rank = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
-    sorted[rank.min(sorted.len()) - 1]
-}
+use canopy_stats::percentile;
 
 /// Checks every requirement against a summary table.
 pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {

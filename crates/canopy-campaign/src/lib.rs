@@ -11,7 +11,7 @@
 
 pub mod check;
 mod schema;
-mod time;
+pub mod time;
 
 use canopy_config::ScenarioSource;
 use canopy_dispersion::DispersionFile;
@@ -350,7 +350,9 @@ fn existing_part(path: &Path, meta: &[(String, String)], start: u64, end: u64) -
         return None;
     }
     let status = t.columns.iter().find(|c| c.name == "status")?;
-    let Values::Text(v) = &status.values else { return None };
+    let Values::Text(v) = &status.values else {
+        return None;
+    };
     if v.len() as u64 != end - start {
         return None;
     }
@@ -468,13 +470,56 @@ fn part_files(summary: &Path) -> Result<Vec<PathBuf>, CampaignError> {
     Ok(files)
 }
 
+/// The part files of one campaign directory read as one table.
+#[derive(Clone, Debug)]
+pub struct CampaignTable {
+    /// Columns, rows in run order.
+    pub columns: Vec<TypedColumn>,
+    /// The campaign's provenance (the first part file's, without its run range).
+    pub metadata: Vec<(String, String)>,
+    /// Part files read.
+    pub parts: usize,
+}
+
+impl CampaignTable {
+    /// A provenance value by key.
+    pub fn meta(&self, key: &str) -> Option<&str> {
+        self.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+    }
+}
+
 /// Reads every part file of a campaign directory, in run order, as one table.
 pub fn read_summary(dir: &Path) -> Result<Vec<TypedColumn>, CampaignError> {
+    Ok(read_campaign(dir)?.columns)
+}
+
+/// Reads every complete part file of a campaign directory (any subset: a partial, resumed or
+/// merged campaign), checking that they belong to one campaign and cover no run twice.
+pub fn read_campaign(dir: &Path) -> Result<CampaignTable, CampaignError> {
     let summary = dir.join("summary");
     let files = part_files(&summary)?;
+    if files.is_empty() {
+        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
+    }
+    let identity = ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version"];
     let mut out: Vec<TypedColumn> = Vec::new();
-    for f in files {
-        let t = canopy_parquet::read_table(&f)?;
+    let mut metadata = Vec::new();
+    let mut ranges: Vec<(u64, u64, PathBuf)> = Vec::new();
+    for f in &files {
+        let t = canopy_parquet::read_table(f)?;
+        let get = |m: &[(String, String)], k: &str| m.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+        if out.is_empty() {
+            metadata = t.metadata.iter().filter(|(k, _)| k != "canopy.first_run" && k != "canopy.last_run").cloned().collect();
+        } else if let Some(k) = identity.iter().find(|k| get(&metadata, k) != get(&t.metadata, k)) {
+            return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", f.display(), files[0].display())));
+        }
+        let num = |k: &str| get(&t.metadata, k).and_then(|v| v.parse::<u64>().ok());
+        if let (Some(a), Some(b)) = (num("canopy.first_run"), num("canopy.last_run")) {
+            if let Some((_, _, other)) = ranges.iter().find(|(x, y, _)| a <= *y && *x <= b) {
+                return Err(CampaignError::Settings(format!("{}: covers runs {a}..={b}, which {} also covers", f.display(), other.display())));
+            }
+            ranges.push((a, b, f.clone()));
+        }
         if out.is_empty() {
             out = t.columns;
             continue;
@@ -484,9 +529,11 @@ pub fn read_summary(dir: &Path) -> Result<Vec<TypedColumn>, CampaignError> {
                 (Values::F64(x), Values::F64(y)) => x.extend(y),
                 (Values::U64(x), Values::U64(y)) => x.extend(y),
                 (Values::Text(x), Values::Text(y)) => x.extend(y),
-                _ => return Err(CampaignError::Settings(format!("{}: column {} changes type between part files", f.display(), a.name))),
+                _ => {
+                    return Err(CampaignError::Settings(format!("{}: column {} changes type between part files", f.display(), a.name)));
+                }
             }
         }
     }
-    Ok(out)
+    Ok(CampaignTable { columns: out, metadata, parts: files.len() })
 }

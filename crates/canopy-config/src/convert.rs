@@ -26,10 +26,47 @@ pub struct LoadedScenario {
     pub description: Option<String>,
     /// The file's `requirements` block, untouched (read by the campaign checker).
     pub requirements: Option<serde_yaml::Value>,
+    /// What the campaign report draws besides the data.
+    pub report: ReportSettings,
     /// The file it came from.
     pub file: PathBuf,
     /// Its text, for hashing and provenance.
     pub text: String,
+}
+
+/// The scenario's `report:` block, validated: qualification boxes and the landing target.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReportSettings {
+    /// Deployment envelopes, one per deployed body that has one.
+    pub deploy_envelopes: Vec<DeployEnvelope>,
+    /// Landing target, if the scenario names one.
+    pub target: Option<Target>,
+}
+
+/// A parachute's qualified deployment box in Mach and dynamic pressure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeployEnvelope {
+    /// Deployed body (one of `observers.deploys`).
+    pub body: String,
+    /// Legend label.
+    pub label: String,
+    /// Mach range, [min, max].
+    pub mach: [f64; 2],
+    /// Dynamic pressure range, Pa, [min, max].
+    pub dynamic_pressure_pa: [f64; 2],
+}
+
+/// The landing target point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    /// Latitude, deg.
+    pub latitude_deg: f64,
+    /// Longitude, deg.
+    pub longitude_deg: f64,
+    /// Downrange from the touchdown reference, m (NaN without one).
+    pub downrange_m: f64,
+    /// Crossrange from the touchdown reference, m (NaN without one).
+    pub crossrange_m: f64,
 }
 
 struct Ctx<'a> {
@@ -154,10 +191,12 @@ impl ScenarioSource {
 fn finish(ctx: &Ctx, raw: &RawScenario, file: &Path, text: &str) -> R<LoadedScenario> {
     let scenario = convert(ctx, raw)?;
     scenario.validate().map_err(|e| ctx.err(&e.path, e.message))?;
+    let report = report_settings(ctx, raw, &scenario)?;
     Ok(LoadedScenario {
         scenario,
         description: raw.description.clone(),
         requirements: raw.requirements.clone(),
+        report,
         file: file.to_path_buf(),
         text: text.to_string(),
     })
@@ -166,6 +205,48 @@ fn finish(ctx: &Ctx, raw: &RawScenario, file: &Path, text: &str) -> R<LoadedScen
 /// Parses scenario text; `file` names it in errors and locates its CSV tables.
 pub fn parse_scenario(text: &str, file: &Path) -> R<LoadedScenario> {
     Ok(ScenarioSource::new(text, file)?.base)
+}
+
+fn report_settings(ctx: &Ctx, raw: &RawScenario, sc: &Scenario) -> R<ReportSettings> {
+    let Some(r) = &raw.report else {
+        return Ok(ReportSettings::default());
+    };
+    let mut out = ReportSettings::default();
+    for (i, e) in r.deploy_envelopes.iter().enumerate() {
+        let p = format!("report.deploy_envelopes[{i}]");
+        let deployed = sc.observers.deploys.iter().any(|b| sc.bodies[b.0].name == e.body);
+        if !deployed {
+            return Err(ctx.err(&format!("{p}.body"), format!("'{}' is not one of observers.deploys", e.body)));
+        }
+        for (field, [lo, hi]) in [("mach", e.mach), ("dynamic_pressure_pa", e.dynamic_pressure_pa)] {
+            let f = format!("{p}.{field}");
+            if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+                return Err(ctx.err(&f, format!("must be [min, max] with 0 <= min < max, got [{lo}, {hi}]")));
+            }
+        }
+        out.deploy_envelopes.push(DeployEnvelope {
+            body: e.body.clone(),
+            label: e.label.clone().unwrap_or_else(|| format!("{} qualification", e.body)),
+            mach: e.mach,
+            dynamic_pressure_pa: e.dynamic_pressure_pa,
+        });
+    }
+    if let Some(t) = &r.target {
+        let lat = ctx.fin("report.target.latitude_deg", t.latitude_deg)?;
+        let lon = ctx.fin("report.target.longitude_deg", t.longitude_deg)?;
+        if lat.abs() > 90.0 {
+            return Err(ctx.err("report.target.latitude_deg", format!("must be within [-90, 90], got {lat}")));
+        }
+        let g = Geodetic { latitude_rad: lat.to_radians(), longitude_rad: lon.to_radians(), altitude_m: 0.0 };
+        let (downrange_m, crossrange_m) = match &sc.observers.touchdown_reference {
+            Some(r) => {
+                sc.planet.downrange_crossrange(&Geodetic { latitude_rad: r.latitude_rad, longitude_rad: r.longitude_rad, altitude_m: 0.0 }, r.azimuth_rad, &g)
+            }
+            None => (f64::NAN, f64::NAN),
+        };
+        out.target = Some(Target { latitude_deg: lat, longitude_deg: lon, downrange_m, crossrange_m });
+    }
+    Ok(out)
 }
 
 fn convert(ctx: &Ctx, raw: &RawScenario) -> R<Scenario> {
@@ -557,7 +638,9 @@ fn aero(ctx: &Ctx, base: &str, a: &RawAero) -> R<AeroModel> {
             let fill = match (inflation.fill_time_s, inflation.fill_constant) {
                 (Some(t), None) => FillTime::Fixed(t),
                 (None, Some(n)) => FillTime::FillConstant(n),
-                _ => return Err(ctx.err(&format!("{base}.inflation"), "give exactly one of `fill_time_s` or `fill_constant`")),
+                _ => {
+                    return Err(ctx.err(&format!("{base}.inflation"), "give exactly one of `fill_time_s` or `fill_constant`"));
+                }
             };
             AeroModel::Parachute(ParachuteAero {
                 reference_area_m2: *reference_area_m2,

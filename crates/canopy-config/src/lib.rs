@@ -14,7 +14,7 @@ pub mod raw;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-pub use convert::{LoadedScenario, ScenarioSource};
+pub use convert::{DeployEnvelope, LoadedScenario, ReportSettings, ScenarioSource, Target};
 
 /// Largest scenario file accepted, bytes (a scenario is a few kB; this refuses garbage early).
 pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;

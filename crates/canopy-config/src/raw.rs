@@ -68,6 +68,38 @@ pub struct RawScenario {
     /// Named requirements, kept for the campaign checker.
     #[serde(default)]
     pub requirements: Option<serde_yaml::Value>,
+    /// What the campaign report draws besides the data (deploy envelopes, target point).
+    #[serde(default)]
+    pub report: Option<RawReport>,
+}
+
+/// `report:` block.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawReport {
+    #[serde(default)]
+    pub deploy_envelopes: Vec<RawDeployEnvelope>,
+    #[serde(default)]
+    pub target: Option<RawTarget>,
+}
+
+/// A parachute's qualified deployment box.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDeployEnvelope {
+    pub body: String,
+    pub mach: [f64; 2],
+    pub dynamic_pressure_pa: [f64; 2],
+    #[serde(default)]
+    pub label: Option<String>,
+}
+
+/// The landing target.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTarget {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
 }
 
 #[derive(Debug, Deserialize)]

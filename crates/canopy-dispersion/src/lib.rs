@@ -220,7 +220,9 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
         };
         let bounds = match &p.bounds {
             None => None,
-            Some(_) if profile => return Err(d.err(&format!("{field}.bounds"), "an altitude_profile takes no bounds (its factors are floored at 0.05)")),
+            Some(_) if profile => {
+                return Err(d.err(&format!("{field}.bounds"), "an altitude_profile takes no bounds (its factors are floored at 0.05)"));
+            }
             Some(RawBounds::One(b)) => Some(vec![(b[0], b[1]); paths.len()]),
             Some(RawBounds::PerPath(v)) => {
                 if v.len() != paths.len() {

@@ -51,11 +51,15 @@ impl DocPath {
             }
             segs.push(Seg::Key(name.to_string()));
             while !rest.is_empty() {
-                let Some(close) = rest.find(']') else { return bad("unclosed `[`") };
+                let Some(close) = rest.find(']') else {
+                    return bad("unclosed `[`");
+                };
                 if !rest.starts_with('[') {
                     return bad("text after `]` must be `[` or `.`");
                 }
-                let Ok(i) = rest[1..close].parse::<usize>() else { return bad("an index must be a non-negative integer") };
+                let Ok(i) = rest[1..close].parse::<usize>() else {
+                    return bad("an index must be a non-negative integer");
+                };
                 segs.push(Seg::Index(i));
                 rest = &rest[close + 1..];
             }

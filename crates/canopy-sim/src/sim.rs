@@ -298,7 +298,9 @@ fn static_balance(sc: &Scenario, guess: &Vec3, ends: &[(usize, Vec3, Vec3)]) -> 
         }
         // regularise flat directions (slack lines leave the energy flat there)
         let reg = h + Mat3::identity() * (1e-9 * k_sum);
-        let Some(dp) = solve_spd3(&reg, &(-g)) else { break };
+        let Some(dp) = solve_spd3(&reg, &(-g)) else {
+            break;
+        };
         if dp.norm() < 1e-10 {
             p += dp;
             break;
@@ -618,9 +620,20 @@ impl Extremum {
 }
 
 /// Vertex of the parabola through three samples when the middle one is a local maximum.
+///
+/// Only for samples of comparable spacing: through unevenly spaced samples (a step cut short
+/// by an event beside a long one) the parabola's vertex can lie far above anything the
+/// solution reaches (this once reported 2.5 MN on a line carrying 1.2 kN, in 0.5 % of a
+/// 2000-run campaign). Within a spacing ratio of 4 the vertex exceeds the middle sample by at
+/// most 0.8 of the rise to it (0.125 for even spacing); beyond it the sample itself is kept.
 fn parabolic_peak(p: &[(f64, f64); 3]) -> Option<(f64, f64)> {
+    const MAX_SPACING_RATIO: f64 = 4.0;
     let [(t0, v0), (t1, v1), (t2, v2)] = *p;
     if !(v1 >= v0 && v1 >= v2 && t0 < t1 && t1 < t2) {
+        return None;
+    }
+    let ratio = (t2 - t1) / (t1 - t0);
+    if !(1.0 / MAX_SPACING_RATIO..=MAX_SPACING_RATIO).contains(&ratio) {
         return None;
     }
     let d1 = (v1 - v0) / (t1 - t0);
@@ -1029,7 +1042,9 @@ impl Simulation {
             }
             Watch::User(e) => {
                 let tr = &self.sc.events[e].trigger;
-                let body = |b: BodyId| if self.rt.bodies[b.0].active { Some(&s.bodies[b.0]) } else { None };
+                let body = |b: BodyId| {
+                    if self.rt.bodies[b.0].active { Some(&s.bodies[b.0]) } else { None }
+                };
                 let q = match tr.quantity {
                     Quantity::Time => t,
                     Quantity::TimeSince(x) => t - self.rt.event_fired[x.0]?,
@@ -1099,7 +1114,9 @@ impl Simulation {
             let armed = self.armed();
             let mut to_fire = None;
             for w in &armed {
-                let Some(g) = self.watch_value(*w, self.t, &self.s) else { continue };
+                let Some(g) = self.watch_value(*w, self.t, &self.s) else {
+                    continue;
+                };
                 if !self.holds(*w, g) {
                     continue;
                 }
@@ -1399,7 +1416,9 @@ impl Simulation {
     }
 
     fn sample_history(&mut self, t0: f64, y0: &[f64], f0: &[f64], t1: f64, y1: &[f64], f1: &[f64]) {
-        let Some(h) = self.history.as_mut() else { return };
+        let Some(h) = self.history.as_mut() else {
+            return;
+        };
         let mut y = vec![0.0; y0.len()];
         let mut dy = vec![0.0; y0.len()];
         loop {
@@ -1543,7 +1562,9 @@ impl Simulation {
         let mut earliest: Option<(f64, usize)> = None;
         let watches = std::mem::take(&mut self.watches);
         for (wi, &(w, g0)) in watches.iter().enumerate() {
-            let Some(g1) = self.watch_value(w, t1, &self.s) else { continue };
+            let Some(g1) = self.watch_value(w, t1, &self.s) else {
+                continue;
+            };
             if self.holds(w, g0) || !self.holds(w, g1) {
                 continue;
             }
@@ -1619,7 +1640,9 @@ impl Simulation {
             }
             evaluate(&self.sc, &self.rt, tm, &y, &mut dy, &mut s);
             self.solver.stats.rhs_evals += 1;
-            let Some(gm) = self.watch_value(w, tm, &s) else { break };
+            let Some(gm) = self.watch_value(w, tm, &s) else {
+                break;
+            };
             if self.holds(w, gm) {
                 hi = tm;
                 ghi = gm;
@@ -1654,7 +1677,9 @@ impl Simulation {
     /// Observer figures so far (the run need not be over).
     pub fn finish(self) -> RunOutput {
         let nan = f64::NAN;
-        let pick = |e: &Extremum| if e.best.is_finite() { (e.best, e.time) } else { (0.0, nan) };
+        let pick = |e: &Extremum| {
+            if e.best.is_finite() { (e.best, e.time) } else { (0.0, nan) }
+        };
         let lines = self
             .sc
             .lines
@@ -1709,5 +1734,30 @@ fn normalize_quaternions(y: &mut [f64], nb: usize) {
                 *v /= n;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parabolic_peak;
+
+    #[test]
+    fn parabolic_peak_finds_the_vertex_of_a_sampled_parabola() {
+        let f = |t: f64| 5.0 - 2.0 * (t - 0.3).powi(2);
+        let p = [(-1.0, f(-1.0)), (0.0, f(0.0)), (1.5, f(1.5))];
+        let (t, v) = parabolic_peak(&p).unwrap();
+        assert!((t - 0.3).abs() < 1e-12 && (v - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn parabolic_peak_refuses_uneven_spacing() {
+        // a step cut short by an event beside a long one: the parabola through these reaches
+        // about 250 from samples no larger than 1
+        let p = [(0.0, 0.0), (1e-3, 1.0), (1.0, 1.0)];
+        assert_eq!(parabolic_peak(&p), None);
+        // within the allowed ratio the overshoot stays below 0.8 of the rise
+        let p = [(0.0, 0.0), (1.0, 1.0), (4.0, 1.0)];
+        let (_, v) = parabolic_peak(&p).unwrap();
+        assert!(v > 1.0 && v <= 1.8, "{v}");
     }
 }
