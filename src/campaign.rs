@@ -187,6 +187,9 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
             if resumed > 0 { format!(", {resumed} batches kept from before") } else { String::new() },
             a.out.display()
         );
+        if a.shard.is_none() {
+            say!("statistics and plots: canopy report {}", a.out.display());
+        }
     }
     if a.check && a.shard.is_none() { check(&a.out) } else { Ok(()) }
 }
