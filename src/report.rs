@@ -9,12 +9,16 @@ use std::path::{Path, PathBuf};
 pub fn report(dir: &Path, out: Option<PathBuf>, scenario: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
     let table = canopy_campaign::read_campaign(dir).map_err(|e| input(anyhow!(e)))?;
     let out = out.unwrap_or_else(|| dir.join("report"));
+    guard_output(dir, &out)?;
     // the manifest is absent in a directory of shards not yet merged; only its date is used
     let finished_utc = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|m| m["finished_utc"].as_str().or(m["merged_utc"].as_str()).map(str::to_string));
     let mut notes = Vec::new();
+    if !dir.join("manifest.json").exists() {
+        notes.push(format!("{} has no manifest.json (shards not merged yet?): the replay commands work after `canopy merge {}`", dir.display(), dir.display()));
+    }
     let recorded = table.meta("canopy.scenario_file").map(PathBuf::from);
     let (requirements, settings) = match (&scenario, &recorded) {
         // a scenario named on the command line must load
@@ -78,6 +82,33 @@ pub fn report(dir: &Path, out: Option<PathBuf>, scenario: Option<PathBuf>, quiet
         }
         let failing = report.requirements.iter().filter(|r| !r.pass).count();
         say!("requirements: {} of {} checks pass", report.requirements.len() - failing, report.requirements.len());
+    }
+    Ok(())
+}
+
+/// The output directory is replaced whole, so it must be neither the campaign, nor inside its
+/// part files, nor above it, nor some other directory that happens to exist: only a previous
+/// report (it holds `report.json`) is replaced.
+fn guard_output(dir: &Path, out: &Path) -> Result<(), Failure> {
+    let abs = |p: &Path| -> PathBuf {
+        // the deepest existing ancestor resolved, the rest appended (the output may not exist)
+        let mut head = p.to_path_buf();
+        let mut tail = Vec::new();
+        while !head.as_os_str().is_empty() && head.canonicalize().is_err() {
+            tail.push(head.file_name().map(|n| n.to_os_string()).unwrap_or_default());
+            head.pop();
+        }
+        let mut r = if head.as_os_str().is_empty() { std::env::current_dir().unwrap_or_default() } else { head.canonicalize().unwrap_or(head) };
+        r.extend(tail.iter().rev());
+        r
+    };
+    let (d, o) = (abs(dir), abs(out));
+    if d.starts_with(&o) || o.starts_with(d.join("summary")) {
+        return Err(input(anyhow!("--out {} would replace the campaign {} (or its part files); choose another directory", out.display(), dir.display())));
+    }
+    let nonempty = std::fs::read_dir(out).map(|mut r| r.next().is_some()).unwrap_or(false);
+    if nonempty && !out.join("report.json").exists() {
+        return Err(input(anyhow!("{} exists and is not a canopy report (no report.json); refusing to replace it", out.display())));
     }
     Ok(())
 }

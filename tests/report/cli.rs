@@ -62,8 +62,17 @@ fn report_of_a_campaign_with_failed_runs_is_complete_and_self_contained() {
     assert!(!html.contains("http://") && !html.contains("https://") && !html.contains("<script"), "the page must be offline and script-free");
     // the Markdown carries the same tables
     let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
-    for needle in ["## Recontact", "## Loads", "## Deployment", "## Touchdown", "## Sensitivity", "## Convergence", "| run | reason | replay |"] {
-        assert!(md.contains(needle) && html.contains(&needle.replace("## ", "").replace("| run | reason | replay |", "<th>reason</th>")), "{needle}");
+    for (md_heading, html_heading) in [
+        ("## Recontact", "<h2 id=\"recontact\">Recontact</h2>"),
+        ("## Loads", "<h2 id=\"loads\">Loads</h2>"),
+        ("## Deployment", "<h2 id=\"deployment\">Deployment</h2>"),
+        ("## Touchdown", "<h2 id=\"touchdown\">Touchdown</h2>"),
+        ("## Sensitivity", "<h2 id=\"sensitivity\">Sensitivity</h2>"),
+        ("## Convergence", "<h2 id=\"convergence\">Convergence</h2>"),
+        ("| run | reason | replay |", "<th>run</th><th>reason</th><th>replay</th>"),
+    ] {
+        assert!(md.contains(md_heading), "{md_heading} not in summary.md");
+        assert!(html.contains(html_heading), "{html_heading} not in index.html");
     }
     assert!(stdout.contains("payload / chute"), "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
@@ -105,4 +114,34 @@ fn report_errors_leave_nothing_behind() {
     assert!(left.is_empty(), "{left:?}");
     let _ = std::fs::remove_dir_all(&empty);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn report_never_replaces_the_campaign_or_a_directory_that_is_not_a_report() {
+    // the campaign sits one level down, so the "parent" case can only ever touch scratch space
+    let root = scratch("guard");
+    let dir = root.join("campaign");
+    campaign(&dir, "tests/data/dispersions-test.yaml", "10");
+    let parts = || std::fs::read_dir(dir.join("summary")).unwrap().count();
+    let before = parts();
+    for out in [dir.clone(), dir.join("summary"), dir.join("summary/report"), root.clone()] {
+        let r = canopy().arg("report").arg(&dir).arg("--out").arg(&out).output().unwrap();
+        assert_eq!(r.status.code(), Some(2), "--out {}: {}", out.display(), String::from_utf8_lossy(&r.stderr));
+        assert!(String::from_utf8_lossy(&r.stderr).contains("would replace the campaign"), "{}", String::from_utf8_lossy(&r.stderr));
+        assert_eq!(parts(), before);
+    }
+    // an unrelated directory with files in it is left alone
+    let other = dir.join("notes");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("keep.txt"), "mine").unwrap();
+    let r = canopy().arg("report").arg(&dir).arg("--out").arg(&other).output().unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("is not a canopy report"));
+    assert_eq!(std::fs::read_to_string(other.join("keep.txt")).unwrap(), "mine");
+    // a previous report is replaced
+    for _ in 0..2 {
+        let r = canopy().arg("report").arg(&dir).arg("--quiet").output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let _ = std::fs::remove_dir_all(&root);
 }

@@ -54,6 +54,18 @@ fn nearest_rank_percentiles() {
     assert_eq!(percentile(&v, 99.0), 99.0);
     assert_eq!(percentile(&v, 99.87), 100.0);
     assert_eq!(percentile(&v, 0.0), 1.0);
+    // exact products are not pushed up a rank by rounding: 0.999 * 1000 is 999.0000000000001
+    let k: Vec<f64> = (1..=1000).map(f64::from).collect();
+    assert_eq!(percentile(&k, 99.9), 999.0);
+    assert_eq!(percentile(&k, 99.87), 999.0);
+    for n in 1..2000usize {
+        for p in [1.0, 50.0, 99.0, 99.9, 99.87] {
+            // the smallest rank r with r / n >= p / 100, by exact integer arithmetic in 1e-4 %
+            let p4 = (p * 1e4f64).round() as u128;
+            let exact = ((p4 * n as u128).div_ceil(100 * 10_000) as usize).max(1);
+            assert_eq!(percentile_rank(n, p), exact, "n {n} p {p}");
+        }
+    }
     // 2000 samples: p99.87 is the 1998th value (ceil(0.9987 * 2000) = 1998)
     let w: Vec<f64> = (1..=2000).map(f64::from).collect();
     assert_eq!(percentile(&w, 99.87), 1998.0);

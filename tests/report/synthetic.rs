@@ -58,7 +58,12 @@ fn loads_percentiles_margins_and_worst_runs() {
     );
     let meta = vec![("canopy.runs".to_string(), "2000".to_string())];
     let req = Requirement { column: "line.*.peak_n".into(), max: Some(990e3), min: None, percentile: None };
-    let r = build(&input(&t, &meta, vec![req]));
+    let missing = Requirement { column: "line.*.stretch_n".into(), max: Some(1.0), min: None, percentile: None };
+    let r = build(&input(&t, &meta, vec![req, missing]));
+    // judged as `canopy check` judges: the failed run fails the first check, a pattern that
+    // matches no column fails too
+    assert_eq!((r.requirements[0].statistic.as_str(), r.requirements[0].value, r.requirements[0].pass), ("failed runs", 1.0, false));
+    assert!(r.requirements.iter().any(|v| v.column == "line.*.stretch_n" && !v.pass));
     let failed_value = peak[7];
     let mut ok: Vec<f64> = peak.iter().enumerate().filter(|(i, _)| *i != 7).map(|(_, v)| *v).collect();
     ok.sort_by(f64::total_cmp);
@@ -66,12 +71,13 @@ fn loads_percentiles_margins_and_worst_runs() {
     assert_eq!(l.line, "riser");
     assert_eq!(l.peak_n.n, 999);
     // nearest rank over the 999 ok values
-    assert_eq!(l.peak_n.p99, ok[(0.99f64 * 999.0).ceil() as usize - 1]);
+    // rank 990 of 999: the smallest r with r / 999 >= 0.99 (989.01 rounds up)
+    assert_eq!(l.peak_n.p99, ok[989]);
     assert_eq!(l.peak_n.p50, ok[499]);
     assert_eq!(l.peak_n.max, if failed_value == 1e6 { 999e3 } else { 1e6 });
     assert_eq!(l.snatch_n.max * 2.0, l.peak_n.max);
     // margin: bound - max, negative because the worst run exceeds 990 kN
-    let m = &l.margins[0];
+    let m = l.margins.iter().find(|m| m.column == "line.riser.peak_n").unwrap();
     assert_eq!((m.statistic.as_str(), m.pass), ("max", false));
     assert!((m.margin - (990e3 - l.peak_n.max)).abs() < 1e-9);
     // worst runs, largest first, with replay commands quoting the directory
@@ -110,8 +116,8 @@ fn recontact_probability_carries_the_exact_binomial_interval() {
 
 #[test]
 fn touchdown_ellipses_of_a_known_covariance() {
-    // points (+-a, 0) and (0, +-b) rotated by 40 deg, repeated: sample covariance has
-    // principal standard deviations a sqrt(2/3) and b sqrt(2/3) (n = 4 per copy, n - 1 = 3)
+    // points (+-a, 0) and (0, +-b) rotated by 40 deg: the sample covariance (n - 1 = 3) has
+    // principal standard deviations a sqrt(2/3) and b sqrt(2/3)
     let (a, b, th) = (3000.0, 1000.0, 40f64.to_radians());
     let base = [(a, 0.0), (-a, 0.0), (0.0, b), (0.0, -b)];
     let (c, s) = (th.cos(), th.sin());
@@ -183,4 +189,57 @@ fn convergence_shows_when_a_percentile_cannot_yet_be_bounded() {
     assert!(p99.lower.last().unwrap() <= p99.value.last().unwrap() && p99.value.last().unwrap() <= p99.upper.last().unwrap());
     let p9987 = r.convergence.iter().find(|c| c.quantity == "riser peak load, p99.87").unwrap();
     assert_eq!(p9987.runs_to_bound, Some(2836));
+}
+
+#[test]
+fn degenerate_and_tiny_tables_give_a_report_without_panics() {
+    // one run, two runs, a constant touchdown point, an all-NaN column, no inputs
+    for n in [1usize, 2, 5] {
+        let t = table(
+            n,
+            &[],
+            vec![
+                f64col("line.riser.snatch_peak_n", "N", vec![f64::NAN; n]),
+                f64col("line.riser.opening_peak_n", "N", (0..n).map(|i| i as f64).collect()),
+                f64col("line.riser.peak_n", "N", vec![5.0; n]),
+                f64col("recontact.a.b.min_clearance_m", "m", vec![1.0; n]),
+                f64col("touchdown.lander.downrange_m", "m", vec![100.0; n]),
+                f64col("touchdown.lander.crossrange_m", "m", (0..n).map(|i| i as f64).collect()),
+                f64col("touchdown.lander.speed_mps", "m/s", vec![1.0; n]),
+            ],
+        );
+        let dir = std::env::temp_dir().join(format!("canopy-report-tiny-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let r = canopy_report::write(&input(&t, &[], Vec::new()), &dir).unwrap();
+        assert_eq!(r.loads[0].snatch_n.n, 0);
+        // a constant coordinate has no ellipse to count points in
+        assert!(r.touchdown[0].ellipses_m.is_empty(), "{:?}", r.touchdown[0].ellipses_m);
+        assert!(dir.join("index.html").exists() && dir.join("summary.md").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+#[test]
+fn names_from_the_scenario_are_escaped_in_html_and_markdown() {
+    // a line name with markup, a table separator and a half link that once panicked the
+    // inline-markup pass
+    let name = "r<b>&\"|x[a) b](#c";
+    let t = table(
+        4,
+        &[1],
+        vec![
+            f64col(&format!("line.{name}.snatch_peak_n"), "N", vec![1.0, 2.0, 3.0, 4.0]),
+            f64col(&format!("line.{name}.opening_peak_n"), "N", vec![1.0, 2.0, 3.0, 4.0]),
+            f64col(&format!("line.{name}.peak_n"), "N", vec![1.0, 2.0, 3.0, 4.0]),
+        ],
+    );
+    let dir = std::env::temp_dir().join(format!("canopy-report-names-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    canopy_report::write(&input(&t, &[], Vec::new()), &dir).unwrap();
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(!html.contains("<b>"), "raw markup from a name reached the page");
+    assert!(html.contains("r&lt;b&gt;&amp;&quot;|x"), "the name is shown escaped");
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("r<b>&\"\\|x"), "the table separator in a name is escaped in Markdown cells");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -23,17 +23,37 @@ pub struct Requirement {
     pub percentile: Option<f64>,
 }
 
-/// The verdict on one column.
-#[derive(Clone, Debug, PartialEq)]
+/// The verdict on one column (or on the failed runs, or on a pattern that matched nothing).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Verdict {
     /// What was checked, in words.
     pub what: String,
     /// Whether it passed.
     pub pass: bool,
-    /// The statistic compared.
+    /// Column checked (`status` for the failed-runs check, the pattern if nothing matched).
+    pub column: String,
+    /// Unit of the column.
+    pub unit: String,
+    /// The statistic compared: `max`, `min`, `pNN` or `failed runs`.
+    pub statistic: String,
+    /// Its value.
     pub value: f64,
+    /// `<=` or `>=`.
+    pub op: String,
+    /// The bound.
+    pub bound: f64,
+    /// Distance from the bound on the safe side (negative: violated).
+    pub margin: f64,
+    /// Values compared.
+    pub n: usize,
     /// The run with the worst value (None if no run had one).
     pub worst_run: Option<u64>,
+}
+
+/// A percentile as written in labels: `p99`, `p99.87`, `p0.13` (no float noise).
+pub fn percentile_label(p: f64) -> String {
+    let s = format!("{:.4}", p);
+    format!("p{}", s.trim_end_matches('0').trim_end_matches('.'))
 }
 
 /// Reads requirements from a scenario's or dispersion file's `requirements` block.
@@ -95,7 +115,8 @@ pub fn matches(pattern: &str, name: &str) -> bool {
 
 use canopy_stats::percentile;
 
-/// Checks every requirement against a summary table.
+/// Checks every requirement against a summary table: first that no run failed, then each
+/// requirement on every column its pattern matches (a pattern matching none fails).
 pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
     let ids: Vec<u64> = match table.iter().find(|c| c.name == "run_id").map(|c| &c.values) {
         Some(Values::U64(v)) => v.clone(),
@@ -105,16 +126,39 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
         Some(Values::Text(v)) => v.iter().zip(&ids).filter(|(s, _)| s.as_deref() != Some("ok")).map(|(_, id)| *id).collect(),
         _ => Vec::new(),
     };
-    let mut out = vec![Verdict {
-        what: format!("runs failed: {} of {}", failed.len(), ids.len()),
-        pass: failed.is_empty(),
-        value: failed.len() as f64,
-        worst_run: failed.first().copied(),
-    }];
+    let verdict = |what: String, column: &str, unit: &str, statistic: String, value: f64, is_max: bool, bound: f64, n: usize, worst_run: Option<u64>| {
+        let margin = if is_max { bound - value } else { value - bound };
+        Verdict {
+            what,
+            pass: margin >= 0.0,
+            column: column.to_string(),
+            unit: unit.to_string(),
+            statistic,
+            value,
+            op: if is_max { "<=" } else { ">=" }.into(),
+            bound,
+            margin,
+            n,
+            worst_run,
+        }
+    };
+    let nf = failed.len() as f64;
+    let mut out = vec![verdict(
+        format!("runs failed: {} of {}", failed.len(), ids.len()),
+        "status",
+        "1",
+        "failed runs".into(),
+        nf,
+        true,
+        0.0,
+        ids.len(),
+        failed.first().copied(),
+    )];
     for r in reqs {
         let cols: Vec<&TypedColumn> = table.iter().filter(|c| matches(&r.column, &c.name)).collect();
         if cols.is_empty() {
-            out.push(Verdict { what: format!("{}: no such column", r.column), pass: false, value: f64::NAN, worst_run: None });
+            let bound = r.max.or(r.min).unwrap_or(f64::NAN);
+            out.push(verdict(format!("{}: no such column", r.column), &r.column, "", "none".into(), f64::NAN, r.max.is_some(), bound, 0, None));
             continue;
         }
         for c in cols {
@@ -123,7 +167,7 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
             for (bound, is_max) in [(r.max, true), (r.min, false)] {
                 let Some(b) = bound else { continue };
                 if present.is_empty() {
-                    out.push(Verdict { what: format!("{}: no values", c.name), pass: false, value: f64::NAN, worst_run: None });
+                    out.push(verdict(format!("{}: no values", c.name), &c.name, &c.unit, "none".into(), f64::NAN, is_max, b, 0, None));
                     continue;
                 }
                 let worst = if is_max {
@@ -131,23 +175,29 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
                 } else {
                     present.iter().cloned().fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
                 };
-                let (stat, label) = match r.percentile {
+                let (stat, label, words) = match r.percentile {
                     Some(p) => {
                         let mut s: Vec<f64> = present.iter().map(|x| x.0).collect();
                         s.sort_by(|a, b| a.total_cmp(b));
                         let q = if is_max { p } else { 100.0 - p };
-                        (percentile(&s, q), format!("{q}th percentile"))
+                        let l = percentile_label(q);
+                        (percentile(&s, q), l.clone(), format!("{}th percentile", &l[1..]))
                     }
-                    None => (worst.0, if is_max { "max".to_string() } else { "min".to_string() }),
+                    None if is_max => (worst.0, "max".to_string(), "max".to_string()),
+                    None => (worst.0, "min".to_string(), "min".to_string()),
                 };
-                let pass = if is_max { stat <= b } else { stat >= b };
                 let op = if is_max { "<=" } else { ">=" };
-                out.push(Verdict {
-                    what: format!("{} {label} {stat:.6} {} {op} {b} over {} runs", c.name, c.unit, present.len()),
-                    pass,
-                    value: stat,
-                    worst_run: Some(worst.1),
-                });
+                out.push(verdict(
+                    format!("{} {words} {stat:.6} {} {op} {b} over {} runs", c.name, c.unit, present.len()),
+                    &c.name,
+                    &c.unit,
+                    label,
+                    stat,
+                    is_max,
+                    b,
+                    present.len(),
+                    Some(worst.1),
+                ));
             }
         }
     }

@@ -214,6 +214,9 @@ fn report_settings(ctx: &Ctx, raw: &RawScenario, sc: &Scenario) -> R<ReportSetti
     let mut out = ReportSettings::default();
     for (i, e) in r.deploy_envelopes.iter().enumerate() {
         let p = format!("report.deploy_envelopes[{i}]");
+        if out.deploy_envelopes.iter().any(|d: &DeployEnvelope| d.body == e.body) {
+            return Err(ctx.err(&format!("{p}.body"), format!("'{}' already has an envelope; give one box per deployed body", e.body)));
+        }
         let deployed = sc.observers.deploys.iter().any(|b| sc.bodies[b.0].name == e.body);
         if !deployed {
             return Err(ctx.err(&format!("{p}.body"), format!("'{}' is not one of observers.deploys", e.body)));

@@ -2,7 +2,7 @@
 
 use crate::Input;
 use crate::model::*;
-use canopy_campaign::check::{Requirement, matches};
+use canopy_campaign::check::evaluate;
 use canopy_parquet::Values;
 use canopy_stats as st;
 
@@ -110,7 +110,7 @@ pub(crate) fn build(input: &Input) -> Report {
     let t = Table::new(input);
     let header = header(input, &t);
     let failed_runs = failed_runs(input, &t);
-    let requirements = requirements(&t, &input.requirements);
+    let requirements = requirements(input);
     let recontact = recontact(&t);
     let loads = loads(&t, &requirements);
     let deploys = deploys(input, &t);
@@ -166,45 +166,10 @@ fn failed_runs(input: &Input, t: &Table) -> Vec<FailedRun> {
         .collect()
 }
 
-/// Every requirement against every matching column, with its margin.
-pub(crate) fn requirements(t: &Table, reqs: &[Requirement]) -> Vec<RequirementResult> {
-    let mut out = Vec::new();
-    for r in reqs {
-        for name in t.names().filter(|n| matches(&r.column, n)) {
-            let v = t.values(name);
-            if t.col(name).is_none() {
-                continue;
-            }
-            let mut sorted: Vec<f64> = v.iter().map(|x| x.1).collect();
-            sorted.sort_by(f64::total_cmp);
-            for (bound, is_max) in [(r.max, true), (r.min, false)] {
-                let Some(bound) = bound else { continue };
-                let (value, statistic) = match r.percentile {
-                    Some(p) => {
-                        let q = if is_max { p } else { 100.0 - p };
-                        (st::percentile(&sorted, q), format!("p{q}"))
-                    }
-                    None if is_max => (sorted.last().copied().unwrap_or(f64::NAN), "max".into()),
-                    None => (sorted.first().copied().unwrap_or(f64::NAN), "min".into()),
-                };
-                let worst = t.extremes(&v, is_max, 1).first().map(|w| w.run_id);
-                let margin = if is_max { bound - value } else { value - bound };
-                out.push(RequirementResult {
-                    column: name.to_string(),
-                    unit: t.unit(name),
-                    statistic,
-                    value,
-                    op: if is_max { "<=" } else { ">=" }.into(),
-                    bound,
-                    margin,
-                    pass: margin >= 0.0,
-                    n: v.len(),
-                    worst_run: worst,
-                });
-            }
-        }
-    }
-    out
+/// The scenario's requirements, judged exactly as `canopy check` judges them (the failed-runs
+/// check first, a pattern matching no column failing); none when the scenario states none.
+pub(crate) fn requirements(input: &Input) -> Vec<RequirementResult> {
+    if input.requirements.is_empty() { Vec::new() } else { evaluate(&input.requirements, input.table) }
 }
 
 fn recontact(t: &Table) -> Vec<PairReport> {
@@ -272,7 +237,8 @@ fn loads(t: &Table, reqs: &[RequirementResult]) -> Vec<LineReport> {
                 snatch_n: stats(&t.finite(&c("snatch_peak_n"))),
                 opening_n: stats(&t.finite(&c("opening_peak_n"))),
                 peak_n: stats(&peak.iter().map(|x| x.1).collect::<Vec<_>>()),
-                margins: reqs.iter().filter(|r| r.column.starts_with(&prefix)).cloned().collect(),
+                // load requirements only (a line's times have requirements in seconds)
+                margins: reqs.iter().filter(|r| r.column.starts_with(&prefix) && r.unit == "N").cloned().collect(),
                 worst: t.extremes(&peak, true, WORST),
                 line,
             }
@@ -321,6 +287,10 @@ fn ellipses(x: &[f64], y: &[f64]) -> Vec<EllipseReport> {
         return Vec::new();
     }
     let (m, cov) = st::mean_cov2(x, y);
+    if !st::is_nondegenerate(cov) {
+        // a constant or perfectly correlated coordinate: no ellipse to draw or count in
+        return Vec::new();
+    }
     ellipse_levels()
         .into_iter()
         .map(|(label, k)| {
@@ -369,7 +339,7 @@ fn touchdown(input: &Input, t: &Table) -> Vec<TouchdownReport> {
                         mean_miss_m: (m[0] - tg.downrange_m).hypot(m[1] - tg.crossrange_m),
                         median_miss_m: st::percentile(&miss, 50.0),
                         p99_miss_m: st::percentile(&miss, 99.0),
-                        inside_99: st::mahalanobis2([tg.downrange_m, tg.crossrange_m], m, cov) <= k99 * k99,
+                        inside_99: st::is_nondegenerate(cov).then(|| st::mahalanobis2([tg.downrange_m, tg.crossrange_m], m, cov) <= k99 * k99),
                     })
                 }
                 _ => None,
@@ -540,8 +510,11 @@ fn convergence(t: &Table) -> Vec<ConvergenceReport> {
             let (k, m) = (s.iter().filter(|x| **x < 0.0).count() as u64, s.len() as u64);
             r.n.push(n);
             r.value.push(k as f64 / m as f64);
-            r.lower.push(st::clopper_pearson(k, m, 0.95).0);
-            r.upper.push(st::binomial_upper_bound(k, m, 0.95));
+            // the two-sided interval, like the percentiles' (the recontact section quotes the
+            // one-sided bound as well)
+            let (lo, hi) = st::clopper_pearson(k, m, 0.95);
+            r.lower.push(lo);
+            r.upper.push(hi);
         }
         if !r.n.is_empty() {
             out.push(r);

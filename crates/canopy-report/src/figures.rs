@@ -35,7 +35,15 @@ struct Writer<'a> {
 
 impl Writer<'_> {
     fn put(&mut self, chart: &Chart, stem: &str, section: &str, caption: String) -> Result<(), ReportError> {
-        let stem = stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect::<String>();
+        let base = stem.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect::<String>();
+        // names that differ only in characters a file name cannot keep (or in where their
+        // dashes fall) must not overwrite each other's figures
+        let mut stem = base.clone();
+        let mut k = 1;
+        while self.figures.iter().any(|f| f.stem == stem) {
+            k += 1;
+            stem = format!("{base}-{k}");
+        }
         write_chart(chart, self.dir, &stem)?;
         self.figures.push(Figure { stem, section: section.into(), caption });
         Ok(())
@@ -163,9 +171,11 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
             let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.1 * scale, p.2 * scale)).unzip();
             let (m, cov) = st::mean_cov2(&x, &y);
             let mut series = vec![scatter("touchdown", &x, &y)];
-            for (label, k) in ellipse_levels() {
-                let (ex, ey) = st::Ellipse::new(m, cov, k).outline(120);
-                series.push(Series::line(&format!("{label} ellipse"), ex, ey));
+            if st::is_nondegenerate(cov) {
+                for (label, k) in ellipse_levels() {
+                    let (ex, ey) = st::Ellipse::new(m, cov, k).outline(120);
+                    series.push(Series::line(&format!("{label} ellipse"), ex, ey));
+                }
             }
             series.push(Series::styled("mean", vec![m[0]], vec![m[1]], Style::Marker));
             if let (Some(tg), true) = (&input.settings.target, primary.as_deref() == Some(td.body.as_str())) {
@@ -225,7 +235,7 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
     for c in &report.convergence {
         let n: Vec<f64> = c.n.iter().map(|v| *v as f64).collect();
         if c.unit == "1" && c.quantity.ends_with("recontact probability") {
-            prob.push(Series::line(&format!("{} (95 % upper bound)", c.quantity), n, c.upper.clone()));
+            prob.push(Series::line(&format!("{} (upper end of the 95 % interval)", c.quantity), n, c.upper.clone()));
         } else if let Some(last) = c.value.last().filter(|v| **v != 0.0 && v.is_finite() && c.quantity.ends_with("p99")) {
             rel.push(Series::line(&c.quantity, n, c.value.iter().map(|v| v / last).collect()));
         }
@@ -245,7 +255,7 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
         let chart = Chart {
             title: "Convergence of the recontact bounds".into(),
             x_label: "runs".into(),
-            y_label: "recontact probability, 95 % upper bound".into(),
+            y_label: "recontact probability, upper end of the 95 % interval".into(),
             series: prob,
             ..Default::default()
         };
@@ -253,7 +263,7 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
             &chart,
             "convergence-recontact",
             "convergence",
-            "The one-sided 95 % Clopper-Pearson upper bound on each pair's recontact probability from the first N runs.".into(),
+            "The upper end of the two-sided 95 % Clopper-Pearson interval on each pair's recontact probability from the first N runs.".into(),
         )?;
     }
     report.figures = w.figures;

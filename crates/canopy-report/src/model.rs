@@ -101,30 +101,8 @@ pub struct RunValue {
 /// A column's statistics.
 pub type Stats = Summary;
 
-/// One requirement on one column.
-#[derive(Clone, Debug, Serialize)]
-pub struct RequirementResult {
-    /// Column.
-    pub column: String,
-    /// Unit of the column.
-    pub unit: String,
-    /// The statistic compared: `max`, `min` or `pNN`.
-    pub statistic: String,
-    /// Its value.
-    pub value: f64,
-    /// `<=` or `>=`.
-    pub op: String,
-    /// The bound.
-    pub bound: f64,
-    /// Distance to the bound on the safe side (negative: violated).
-    pub margin: f64,
-    /// Whether it holds.
-    pub pass: bool,
-    /// Values compared.
-    pub n: usize,
-    /// The run with the worst value.
-    pub worst_run: Option<u64>,
-}
+/// One requirement on one column, as `canopy check` judges it.
+pub type RequirementResult = canopy_campaign::check::Verdict;
 
 /// Clearance of one body pair.
 #[derive(Clone, Debug, Serialize)]
@@ -267,8 +245,8 @@ pub struct TargetReport {
     pub median_miss_m: f64,
     /// 99th percentile distance from the target, m.
     pub p99_miss_m: f64,
-    /// Whether the target lies inside the 99 % ellipse.
-    pub inside_99: bool,
+    /// Whether the target lies inside the 99 % ellipse (None: the points have no ellipse).
+    pub inside_99: Option<bool>,
 }
 
 /// Rank correlations of one output with every input.

@@ -82,8 +82,12 @@ fn headlines(r: &Report) -> Vec<String> {
         out.push(format!("Recontact {} / {}: {}.", p.a, p.b, p.statement));
     }
     if let Some(l) = r.loads.iter().filter(|l| l.peak_n.max.is_finite()).max_by(|a, b| a.peak_n.max.total_cmp(&b.peak_n.max)) {
-        let margin =
-            l.margins.iter().filter(|m| m.op == "<=").map(|m| format!(", {} kN below the {} kN limit", kn(m.margin), kn(m.bound))).next().unwrap_or_default();
+        // the tightest upper bound on the overall peak
+        let tightest = l.margins.iter().filter(|m| m.op == "<=" && m.column.ends_with(".peak_n")).min_by(|a, b| a.margin.total_cmp(&b.margin));
+        let margin = tightest.map_or(String::new(), |m| {
+            let side = if m.margin >= 0.0 { "below" } else { "over" };
+            format!(", {} kN {side} the {} kN limit on its {}", kn(m.margin.abs()), kn(m.bound), m.statistic)
+        });
         out.push(format!(
             "Highest line load: {} at {} kN (run {}; p99 {} kN){margin}.",
             l.line,
@@ -419,7 +423,11 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
                     km(g.mean_miss_m),
                     km(g.median_miss_m),
                     km(g.p99_miss_m),
-                    if g.inside_99 { "inside" } else { "outside" }
+                    match g.inside_99 {
+                        Some(true) => "inside",
+                        Some(false) => "outside",
+                        None => "not comparable with (the points have no ellipse)",
+                    }
                 )));
             }
         }
@@ -432,9 +440,10 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
         d.push(Block::Para("No dispersed input varies (a nominal campaign), so there is nothing to rank.".into()));
     } else {
         d.push(Block::Para(format!(
-            "Spearman rank correlation of each output with each dispersed input over the ok runs; |rho| above {:.3} differs from zero at about 95 % (with {} inputs, a few correlations just above it are expected by chance). The five strongest per output:",
+            "Spearman rank correlation of each output with each dispersed input over the ok runs; |rho| above 1.96 / sqrt(n - 1) differs from zero at about 95 % ({:.3} for the {} runs of the first output; each chart draws its own). With {} inputs, a few correlations just above it are expected by chance. The five strongest per output:",
             r.sensitivity[0].threshold,
-            r.sensitivity[0].ranking.len()
+            r.sensitivity[0].n,
+            r.sensitivity.iter().map(|s| s.ranking.len()).max().unwrap_or(0)
         )));
         let rows = r
             .sensitivity
@@ -468,7 +477,7 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
             vec![c.quantity.clone(), c.n[last].to_string(), f(c.value[last]), status, if last > 0 { format!("{prev} at {}", c.n[last - 1]) } else { "".into() }]
         })
         .collect();
-    d.push(Block::Table(["statistic", "runs", "estimate", "95 % interval", "estimate with half the runs"].map(String::from).to_vec(), rows));
+    d.push(Block::Table(["statistic", "runs", "estimate", "95 % interval", "previous estimate"].map(String::from).to_vec(), rows));
     d.extend(figures_of(r, "convergence"));
 
     d.push(Block::Heading(2, "Method".into(), "method".into()));
@@ -476,7 +485,7 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
         "Only runs with status ok enter a statistic; failed runs are listed with their reason.".into(),
         "Percentiles are nearest-rank (the smallest sample value with at least p % of the sample at or below it), the definition `canopy check` applies to requirements.".into(),
         "Recontact and envelope probabilities: exact binomial (Clopper-Pearson) intervals; the one-sided 95 % upper bound for 0 events in n runs is 1 - 0.05^(1/n).".into(),
-        "Percentile intervals: order statistics X(l) <= q <= X(u) with binomial coverage of at least 95 %; the p-th percentile has an upper bound only once n >= ln(0.025) / ln(p).".into(),
+        "Percentile intervals: order statistics X(l) <= q <= X(u) with binomial coverage of at least 95 %; the p-th percentile has an upper bound only once n >= ln(0.025) / ln(p / 100).".into(),
         "Ellipses: eigen-decomposition of the sample covariance; k-sigma is Mahalanobis radius k; 99 % uses k = sqrt(-2 ln 0.01).".into(),
         "Sensitivity: Spearman rank correlation with average ranks for ties; threshold 1.96 / sqrt(n - 1).".into(),
         "Statistics are in report.json; these tables are also in summary.md.".into(),
@@ -509,7 +518,7 @@ fn inline_html(s: &str) -> String {
             (_, Some(l)) => {
                 out.push_str(&esc(&rest[..l]));
                 let after = &rest[l + 1..];
-                let (Some(mid), Some(close)) = (after.find("](#"), after.find(')')) else {
+                let (Some(mid), Some(close)) = (after.find("](#"), after.find("](#").and_then(|m| after[m..].find(')').map(|c| m + c))) else {
                     out.push_str(&esc(&rest[l..]));
                     break;
                 };

@@ -600,6 +600,13 @@ enum Watch {
     InflationDone(usize),
 }
 
+/// The instant `limit_s` from now, with the limit; none for a limit too large to represent (a
+/// deadline centuries away is no deadline, and `Instant + Duration` would panic on it).
+fn wall_deadline(limit_s: f64) -> Option<(std::time::Instant, f64)> {
+    let d = std::time::Duration::try_from_secs_f64(limit_s).ok()?;
+    std::time::Instant::now().checked_add(d).map(|t| (t, limit_s))
+}
+
 /// Running maximum (or minimum) with a parabolic refinement at sampled local extrema.
 #[derive(Clone, Debug)]
 struct Extremum {
@@ -886,7 +893,7 @@ impl Simulation {
             history: None,
             end: None,
             steps: 0,
-            deadline: sc.limits.max_wall_s.map(|w| (std::time::Instant::now() + std::time::Duration::from_secs_f64(w), w)),
+            deadline: sc.limits.max_wall_s.and_then(wall_deadline),
             y,
             rt,
             sc,
@@ -1486,7 +1493,7 @@ impl Simulation {
     /// `limits.max_wall_s` still applies if it is shorter). Checked once per step.
     pub fn set_wall_limit(&mut self, limit_s: f64) {
         let limit_s = self.sc.limits.max_wall_s.map_or(limit_s, |w| w.min(limit_s));
-        self.deadline = Some((std::time::Instant::now() + std::time::Duration::from_secs_f64(limit_s), limit_s));
+        self.deadline = wall_deadline(limit_s);
     }
 
     /// The last event fired, for failure messages.
@@ -1740,6 +1747,13 @@ fn normalize_quaternions(y: &mut [f64], nb: usize) {
 #[cfg(test)]
 mod tests {
     use super::parabolic_peak;
+
+    #[test]
+    fn a_wall_limit_too_large_to_represent_is_no_deadline() {
+        assert!(super::wall_deadline(1e300).is_none());
+        assert!(super::wall_deadline(f64::MAX).is_none());
+        assert!(super::wall_deadline(10.0).is_some());
+    }
 
     #[test]
     fn parabolic_peak_finds_the_vertex_of_a_sampled_parabola() {

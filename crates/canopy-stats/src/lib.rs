@@ -160,7 +160,11 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 /// The 1-based rank the nearest-rank `p`-th percentile of `n` samples takes.
 pub fn percentile_rank(n: usize, p: f64) -> usize {
-    (((p / 100.0) * n as f64).ceil().max(1.0) as usize).min(n)
+    // p n / 100 in that order, snapped to an integer it misses by rounding only: 99.9 % of
+    // 1000 is rank 999, which (0.999 * 1000.0).ceil() would make 1000
+    let x = p * n as f64 / 100.0;
+    let r = if (x - x.round()).abs() <= 1e-9 * x.abs().max(1.0) { x.round() } else { x.ceil() };
+    (r.max(1.0) as usize).min(n)
 }
 
 /// A distribution-free confidence interval for the `p`-th percentile of `n` samples, as
@@ -321,6 +325,13 @@ impl Ellipse {
     }
 }
 
+/// Whether a 2x2 covariance has a proper ellipse (both principal variances above zero, beyond
+/// rounding): a constant coordinate or perfectly correlated coordinates have none.
+pub fn is_nondegenerate(cov: [[f64; 2]; 2]) -> bool {
+    let det = cov[0][0] * cov[1][1] - cov[0][1] * cov[1][0];
+    det > 1e-12 * (cov[0][0] * cov[1][1]).abs() && cov[0][0] > 0.0 && cov[1][1] > 0.0
+}
+
 /// Squared Mahalanobis distance of `z` from `center` under `cov` (infinite if singular).
 pub fn mahalanobis2(z: [f64; 2], center: [f64; 2], cov: [[f64; 2]; 2]) -> f64 {
     let det = cov[0][0] * cov[1][1] - cov[0][1] * cov[1][0];
@@ -353,8 +364,7 @@ pub fn ranks(v: &[f64]) -> Vec<f64> {
 
 /// Pearson correlation (NaN when either side has no spread).
 pub fn pearson(x: &[f64], y: &[f64]) -> f64 {
-    let ([mx, my], c) = mean_cov2(x, y);
-    let _ = (mx, my);
+    let (_, c) = mean_cov2(x, y);
     let den = (c[0][0] * c[1][1]).sqrt();
     if den > 0.0 { c[0][1] / den } else { f64::NAN }
 }
