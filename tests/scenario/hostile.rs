@@ -22,8 +22,11 @@ pub const CASES: u32 = 1000;
 const QUICK_S: f64 = 2.0;
 
 fn config() -> Config {
-    // no persistence file in the source tree; a failure prints its minimal input instead
-    Config { cases: CASES, failure_persistence: None, ..Config::default() }
+    // no persistence file in the source tree; a failure prints its minimal input instead. A
+    // fixed seed makes every CI run try the same inputs (a red run is reproducible, not a
+    // coin toss); PROPTEST_RNG_SEED=N explores others, and the fuzzer explores in CI anyway.
+    let seed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(20_261_213);
+    Config { cases: CASES, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(seed), ..Config::default() }
 }
 
 /// Scalars that have broken parsers before: non-finite and extreme numbers, YAML 1.1 words,
@@ -111,7 +114,10 @@ fn msl() -> &'static canopy_config::ScenarioSource {
 fn assert_located(e: &ConfigError, file: &Path, text: &[u8]) {
     let shown = e.to_string();
     let lines = text.iter().filter(|b| **b == b'\n').count() + 1;
-    let csv = e.file.extension().is_some_and(|x| x == "csv");
+    // a problem inside a table the scenario names is located in that table (whatever its
+    // name: a mutation can point a `csv:` field at any file)
+    let named = e.file.file_name().is_some_and(|n| text.windows(n.len()).any(|w| w == n.as_encoded_bytes()));
+    let csv = e.file != file && (e.file.extension().is_some_and(|x| x == "csv") || named);
     assert!(e.file == file || csv, "error names another file: {shown}");
     assert!(e.line >= 1 && e.column >= 1, "unlocated error: {shown}");
     assert!(csv || e.line <= lines + 1, "line {} past the end ({lines} lines): {shown}", e.line);

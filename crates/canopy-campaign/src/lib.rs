@@ -211,6 +211,10 @@ impl<'a> Campaign<'a> {
             m.push(("canopy.dispersions_file".into(), d.file.display().to_string()));
             m.push(("canopy.dispersions_sha256".into(), sha256_hex(&d.text)));
         }
+        if let Some(w) = self.max_run_wall_s {
+            // part of the identity: shards run under different limits are different campaigns
+            m.push(("canopy.max_run_wall_s".into(), w.to_string()));
+        }
         m
     }
 
@@ -344,20 +348,67 @@ fn existing_part(path: &Path, meta: &[(String, String)], start: u64, end: u64) -
         return None;
     }
     let t = canopy_parquet::read_table(path).ok()?;
-    let get = |k: &str| t.metadata.iter().find(|(a, _)| a == k).map(|(_, v)| v.as_str());
-    let same = meta.iter().filter(|(k, _)| k != "canopy.version").all(|(k, v)| get(k) == Some(v.as_str()));
-    if !same || get("canopy.first_run") != Some(&start.to_string()) || get("canopy.last_run") != Some(&(end - 1).to_string()) {
+    let same = meta.iter().filter(|(k, _)| k != "canopy.version").all(|(k, v)| meta_value(&t.metadata, k) == Some(v.as_str()));
+    if !same || run_range(&t.metadata) != Some((start, end - 1)) {
         return None;
     }
-    let status = t.columns.iter().find(|c| c.name == "status")?;
-    let Values::Text(v) = &status.values else {
-        return None;
-    };
-    if v.len() as u64 != end - start {
-        return None;
-    }
+    let (failed, ok) = status_counts(&t.columns)?;
+    (failed + ok == end - start).then_some((failed, ok))
+}
+
+/// Provenance keys that identify a campaign: part files differing in any of them belong to
+/// different campaigns.
+const IDENTITY_KEYS: [&str; 6] =
+    ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version", "canopy.max_run_wall_s"];
+
+/// A provenance value by key.
+fn meta_value<'m>(meta: &'m [(String, String)], key: &str) -> Option<&'m str> {
+    meta.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+}
+
+/// The (first, last) run a part file covers, from its provenance.
+fn run_range(meta: &[(String, String)]) -> Option<(u64, u64)> {
+    let num = |k: &str| meta_value(meta, k).and_then(|v| v.parse::<u64>().ok());
+    Some((num("canopy.first_run")?, num("canopy.last_run")?))
+}
+
+/// (failed, ok) runs in a part file's `status` column.
+fn status_counts(columns: &[TypedColumn]) -> Option<(u64, u64)> {
+    let Values::Text(v) = &columns.iter().find(|c| c.name == "status")?.values else { return None };
     let failed = v.iter().filter(|s| s.as_deref() != Some("ok")).count() as u64;
     Some((failed, v.len() as u64 - failed))
+}
+
+/// A complete part file, read.
+struct Part {
+    path: PathBuf,
+    table: canopy_parquet::ReadTable,
+    /// First and last run it covers.
+    range: (u64, u64),
+}
+
+/// Reads every complete part file of `dir/summary` in name order, checking that there is at
+/// least one, that each carries its run range, and that all belong to one campaign.
+fn read_parts(dir: &Path) -> Result<Vec<Part>, CampaignError> {
+    let summary = dir.join("summary");
+    let files = part_files(&summary)?;
+    if files.is_empty() {
+        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
+    }
+    let mut parts: Vec<Part> = Vec::with_capacity(files.len());
+    for path in files {
+        let table = canopy_parquet::read_table(&path)?;
+        let Some(range) = run_range(&table.metadata) else {
+            return Err(CampaignError::Settings(format!("{}: no run range in its metadata", path.display())));
+        };
+        if let Some(first) = parts.first() {
+            if let Some(k) = IDENTITY_KEYS.iter().find(|k| meta_value(&first.table.metadata, k) != meta_value(&table.metadata, k)) {
+                return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", path.display(), first.path.display())));
+            }
+        }
+        parts.push(Part { path, table, range });
+    }
+    Ok(parts)
 }
 
 /// What `merge` found in a campaign directory.
@@ -378,40 +429,17 @@ pub struct MergeReport {
 /// Checks that the part files in `dir` (from any number of shards) cover every run exactly
 /// once and belong to one campaign; when they do, writes the campaign's `manifest.json`.
 pub fn merge(dir: &Path) -> Result<MergeReport, CampaignError> {
-    let summary = dir.join("summary");
-    let files = part_files(&summary)?;
-    if files.is_empty() {
-        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
-    }
-    let keys = ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version"];
-    let mut first_meta: Option<Vec<Option<String>>> = None;
-    let mut ranges = Vec::new();
+    let parts = read_parts(dir)?;
+    let files: Vec<PathBuf> = parts.iter().map(|p| p.path.clone()).collect();
+    let mut ranges: Vec<(u64, u64)> = parts.iter().map(|p| p.range).collect();
     let (mut ok, mut failed) = (0u64, 0u64);
-    for f in &files {
-        let t = canopy_parquet::read_table(f)?;
-        let get = |k: &str| t.metadata.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
-        let m: Vec<Option<String>> = keys.iter().map(|k| get(k)).collect();
-        match &first_meta {
-            None => first_meta = Some(m),
-            Some(fm) if *fm != m => {
-                return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {}", f.display(), files[0].display())));
-            }
-            _ => {}
-        }
-        let num = |k: &str| get(k).and_then(|v| v.parse::<u64>().ok());
-        let (Some(a), Some(b)) = (num("canopy.first_run"), num("canopy.last_run")) else {
-            return Err(CampaignError::Settings(format!("{}: no run range in its metadata", f.display())));
-        };
-        ranges.push((a, b));
-        if let Some(c) = t.columns.iter().find(|c| c.name == "status")
-            && let Values::Text(v) = &c.values
-        {
-            let bad = v.iter().filter(|s| s.as_deref() != Some("ok")).count() as u64;
-            failed += bad;
-            ok += v.len() as u64 - bad;
-        }
+    for p in &parts {
+        let (f, o) = status_counts(&p.table.columns).unwrap_or((0, 0));
+        failed += f;
+        ok += o;
     }
-    let fm = first_meta.unwrap_or_default();
+    let first = &parts[0].table.metadata;
+    let fm: Vec<Option<String>> = IDENTITY_KEYS.iter().map(|k| meta_value(first, k).map(str::to_string)).collect();
     let runs: u64 = fm[1].as_deref().and_then(|v| v.parse().ok()).unwrap_or(0);
     // coverage count per run, as sorted range events
     ranges.sort();
@@ -496,44 +524,37 @@ pub fn read_summary(dir: &Path) -> Result<Vec<TypedColumn>, CampaignError> {
 /// Reads every complete part file of a campaign directory (any subset: a partial, resumed or
 /// merged campaign), checking that they belong to one campaign and cover no run twice.
 pub fn read_campaign(dir: &Path) -> Result<CampaignTable, CampaignError> {
-    let summary = dir.join("summary");
-    let files = part_files(&summary)?;
-    if files.is_empty() {
-        return Err(CampaignError::Settings(format!("{}: no part files", summary.display())));
+    let parts = read_parts(dir)?;
+    let n = parts.len();
+    let metadata: Vec<(String, String)> = parts[0].table.metadata.iter().filter(|(k, _)| k != "canopy.first_run" && k != "canopy.last_run").cloned().collect();
+    let mut seen: Vec<(u64, u64, &Path)> = Vec::new();
+    for p in &parts {
+        let (a, b) = p.range;
+        if let Some((_, _, other)) = seen.iter().find(|(x, y, _)| a <= *y && *x <= b) {
+            return Err(CampaignError::Settings(format!("{}: covers runs {a}..={b}, which {} also covers", p.path.display(), other.display())));
+        }
+        seen.push((a, b, &p.path));
     }
-    let identity = ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version"];
     let mut out: Vec<TypedColumn> = Vec::new();
-    let mut metadata = Vec::new();
-    let mut ranges: Vec<(u64, u64, PathBuf)> = Vec::new();
-    for f in &files {
-        let t = canopy_parquet::read_table(f)?;
-        let get = |m: &[(String, String)], k: &str| m.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+    for p in parts {
         if out.is_empty() {
-            metadata = t.metadata.iter().filter(|(k, _)| k != "canopy.first_run" && k != "canopy.last_run").cloned().collect();
-        } else if let Some(k) = identity.iter().find(|k| get(&metadata, k) != get(&t.metadata, k)) {
-            return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", f.display(), files[0].display())));
-        }
-        let num = |k: &str| get(&t.metadata, k).and_then(|v| v.parse::<u64>().ok());
-        if let (Some(a), Some(b)) = (num("canopy.first_run"), num("canopy.last_run")) {
-            if let Some((_, _, other)) = ranges.iter().find(|(x, y, _)| a <= *y && *x <= b) {
-                return Err(CampaignError::Settings(format!("{}: covers runs {a}..={b}, which {} also covers", f.display(), other.display())));
-            }
-            ranges.push((a, b, f.clone()));
-        }
-        if out.is_empty() {
-            out = t.columns;
+            out = p.table.columns;
             continue;
         }
-        for (a, b) in out.iter_mut().zip(t.columns) {
+        let names = |c: &[TypedColumn]| c.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
+        if names(&out) != names(&p.table.columns) {
+            return Err(CampaignError::Settings(format!("{}: its columns differ from the first part file's", p.path.display())));
+        }
+        for (a, b) in out.iter_mut().zip(p.table.columns) {
             match (&mut a.values, b.values) {
                 (Values::F64(x), Values::F64(y)) => x.extend(y),
                 (Values::U64(x), Values::U64(y)) => x.extend(y),
                 (Values::Text(x), Values::Text(y)) => x.extend(y),
                 _ => {
-                    return Err(CampaignError::Settings(format!("{}: column {} changes type between part files", f.display(), a.name)));
+                    return Err(CampaignError::Settings(format!("{}: column {} changes type between part files", p.path.display(), a.name)));
                 }
             }
         }
     }
-    Ok(CampaignTable { columns: out, metadata, parts: files.len() })
+    Ok(CampaignTable { columns: out, metadata, parts: n })
 }
