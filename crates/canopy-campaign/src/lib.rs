@@ -401,10 +401,10 @@ fn read_parts(dir: &Path) -> Result<Vec<Part>, CampaignError> {
         let Some(range) = run_range(&table.metadata) else {
             return Err(CampaignError::Settings(format!("{}: no run range in its metadata", path.display())));
         };
-        if let Some(first) = parts.first() {
-            if let Some(k) = IDENTITY_KEYS.iter().find(|k| meta_value(&first.table.metadata, k) != meta_value(&table.metadata, k)) {
-                return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", path.display(), first.path.display())));
-            }
+        if let Some(first) = parts.first()
+            && let Some(k) = IDENTITY_KEYS.iter().find(|k| meta_value(&first.table.metadata, k) != meta_value(&table.metadata, k))
+        {
+            return Err(CampaignError::Settings(format!("{}: belongs to another campaign than {} ({k} differs)", path.display(), first.path.display())));
         }
         parts.push(Part { path, table, range });
     }
