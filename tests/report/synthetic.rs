@@ -240,6 +240,7 @@ fn names_from_the_scenario_are_escaped_in_html_and_markdown() {
     assert!(!html.contains("<b>"), "raw markup from a name reached the page");
     assert!(html.contains("r&lt;b&gt;&amp;&quot;|x"), "the name is shown escaped");
     let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
-    assert!(md.contains("r<b>&\"\\|x"), "the table separator in a name is escaped in Markdown cells");
+    assert!(md.contains("r&lt;b>&\"\\|x"), "raw HTML and the table separator in a name are escaped in Markdown cells");
+    assert!(!md.contains("<b>"), "raw markup from a name reached summary.md");
     let _ = std::fs::remove_dir_all(&dir);
 }

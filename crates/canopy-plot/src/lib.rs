@@ -261,13 +261,11 @@ where
             Style::Bars { width } => {
                 let pts = finite(s, &|_| true);
                 let fill = color.mix(0.45).filled();
-                let drawn = c.draw_series(pts.into_iter().map(|(x, y)| Rectangle::new([(x, 0.0), (x + width, y)], fill))).map_err(|e| e.to_string())?;
+                let drawn = c.draw_series(pts.iter().map(|&(x, y)| Rectangle::new([(x, 0.0), (x + width, y)], fill))).map_err(|e| e.to_string())?;
                 if labelled {
                     drawn.label(s.label.clone()).legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], color.mix(0.45).filled()));
                 }
-                let outline = finite(s, &|_| true);
-                c.draw_series(outline.into_iter().map(|(x, y)| Rectangle::new([(x, 0.0), (x + width, y)], color.stroke_width(1))))
-                    .map_err(|e| e.to_string())?;
+                c.draw_series(pts.iter().map(|&(x, y)| Rectangle::new([(x, 0.0), (x + width, y)], color.stroke_width(1)))).map_err(|e| e.to_string())?;
             }
             Style::HBars => {
                 let pts = finite(s, &|_| true);

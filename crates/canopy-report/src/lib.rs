@@ -69,10 +69,6 @@ pub fn build(input: &Input) -> Report {
 /// Builds the report and writes every file of it into `dir` (created if missing). Callers that
 /// must never leave a half-written report write into a temporary directory and rename it.
 pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
-    write_into(input, dir)
-}
-
-fn write_into(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     let io = |path: &Path, e: std::io::Error| ReportError::Io { path: path.to_path_buf(), message: e.to_string() };
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;

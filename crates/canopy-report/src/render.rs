@@ -603,7 +603,22 @@ pub(crate) fn html(doc: &[Block], figures: &Path) -> std::io::Result<String> {
 }
 
 fn md_cell(s: &str) -> String {
-    s.replace('|', "\\|").replace('\n', " ")
+    md_text(s).replace('|', "\\|").replace('\n', " ")
+}
+
+/// Markdown text with raw-HTML openings (`<b`, `</`, `<!`) from names in the data escaped, so a
+/// renderer shows them instead of interpreting them; `<=` and the like stay readable.
+fn md_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut chars = s.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '<' && chars.peek().is_some_and(|n| n.is_ascii_alphabetic() || *n == '/' || *n == '!' || *n == '?') {
+            out.push_str("&lt;");
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// Renders the document as Markdown, figures as links to `figures/`.
@@ -612,14 +627,14 @@ pub(crate) fn markdown(doc: &[Block]) -> String {
     for b in doc {
         match b {
             Block::Heading(l, t, _) => {
-                let _ = writeln!(o, "{} {t}\n", "#".repeat(*l as usize));
+                let _ = writeln!(o, "{} {}\n", "#".repeat(*l as usize), md_text(t));
             }
             Block::Para(t) => {
-                let _ = writeln!(o, "{t}\n");
+                let _ = writeln!(o, "{}\n", md_text(t));
             }
             Block::List(items) => {
                 for i in items {
-                    let _ = writeln!(o, "- {i}");
+                    let _ = writeln!(o, "- {}", md_text(i));
                 }
                 o.push('\n');
             }
