@@ -362,7 +362,7 @@ const IDENTITY_KEYS: [&str; 6] =
     ["canopy.seed", "canopy.runs", "canopy.scenario_sha256", "canopy.dispersions_sha256", "canopy.schema_version", "canopy.max_run_wall_s"];
 
 /// A provenance value by key.
-fn meta_value<'m>(meta: &'m [(String, String)], key: &str) -> Option<&'m str> {
+pub fn meta_value<'m>(meta: &'m [(String, String)], key: &str) -> Option<&'m str> {
     meta.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
 }
 
@@ -512,7 +512,7 @@ pub struct CampaignTable {
 impl CampaignTable {
     /// A provenance value by key.
     pub fn meta(&self, key: &str) -> Option<&str> {
-        self.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        meta_value(&self.metadata, key)
     }
 }
 

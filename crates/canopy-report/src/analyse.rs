@@ -121,7 +121,7 @@ pub(crate) fn build(input: &Input) -> Report {
 }
 
 fn header(input: &Input, t: &Table) -> Header {
-    let meta = |k: &str| input.metadata.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+    let meta = |k: &str| canopy_campaign::meta_value(input.metadata, k).map(str::to_string);
     let covered = t.ids.len() as u64;
     let campaign_runs = meta("canopy.runs").and_then(|v| v.parse().ok());
     let failed = t.ok.iter().filter(|o| !**o).count() as u64;
