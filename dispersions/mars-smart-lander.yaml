@@ -143,10 +143,6 @@ parameters:
     # above; below, 0.7 keeps peak_ratio above 1 (a supersonic DGB overshoots its steady drag).
     distribution: {type: normal, mean: 1.0, sigma: 0.12}
     bounds: [0.7, 1.36]
-  - path: events.lander_separation.trigger.below
-    apply: absolute
-    # paper: the lander separates "between 800 and 500 m above ground", chosen by guidance
-    distribution: {type: uniform, min: 500.0, max: 800.0}
   - path: events.heatshield_jettison.trigger.above
     apply: delta
     # assumption: jettison 5 s after subsonic line stretch (scenario); sequencing jitter 1-sigma

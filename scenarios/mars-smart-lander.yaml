@@ -306,6 +306,11 @@ events:
   subsonic_deploy:
     after: supersonic_line_stretch
     trigger: {quantity: mach, body: lander, below: 0.8}     # paper
+    # assumption: a backup so the subsonic chute never leaves too late to slow the lander before
+    # separation. In the 2000-run campaign without it, every lander that hit the ground faster
+    # than 3 m/s (16 runs) had deployed below 1.8 km above ground (nominal: 2.7 km); 2 km leaves
+    # the chute about 1.2 km above the highest separation (reports/msl-campaign-2000/README.md)
+    backup_trigger: {quantity: altitude_agl_m, body: lander, below: 2000.0}
     actions:
       - detach:                # paper: the supersonic chute leaves, taking the backshell with it
           from: lander
@@ -330,7 +335,9 @@ events:
       - set_aero: {body: lander, aero: lander}
   lander_separation:           # paper: between 800 and 500 m above ground, chosen by guidance
     after: heatshield_jettison
-    trigger: {quantity: altitude_agl_m, body: lander, below: 650.0}   # assumption: mid-range
+    # guidance.separation (below) replaces this threshold at heatshield jettison (696 m on the
+    # nominal); the mid-band 650 m is flown only if that rule is removed
+    trigger: {quantity: altitude_agl_m, body: lander, below: 650.0}
     actions:
       - cut_line: subsonic_bridle_1
       - cut_line: subsonic_bridle_2
@@ -379,6 +386,14 @@ guidance:
     position_error_m: [0.0, 0.0, 0.0]
     velocity_error_mps: [0.0, 0.0, 0.0]
     accel_bias_mps2: [0.0, 0.0, 0.0]
+  # The lander separates "at an altitude determined by the onboard guidance", between 800 and
+  # 500 m above ground (paper). Rule (docs/entry-guidance-design.md §9): at heatshield jettison
+  # the guidance predicts the speed the subsonic chute will settle to from the navigated speed
+  # and the sensed acceleration (drag ~ v^2: v sqrt(g / a)), and separates where the powered
+  # descent's rate profile (lander propulsion above) meets that speed, clamped to the band
+  separation:
+    event: lander_separation
+    altitude_agl_m: [500.0, 800.0]   # paper
 
 observers:
   lines:                       # assumption: 0.25 s snatch window, between the inertial snatch (~0.1 s
@@ -406,7 +421,7 @@ report:                        # drawn by `canopy report`
     - {body: supersonic_chute, mach: [0.0, 2.2], dynamic_pressure_pa: [0.0, 750.0], label: "qualified: M <= 2.2, q <= 750 Pa"}
   # assumption: the paper names no landing site; the target is the nominal run's lander touchdown
   # (reports/nominal/run/summary.json), so the ellipse shows the dispersion about nominal
-  target: {latitude_deg: -0.62433, longitude_deg: 22.09511}
+  target: {latitude_deg: -0.62423, longitude_deg: 22.09444}
 
 requirements:                  # checked by `canopy run --check` / `canopy check`
   # Mars 2020 DGB flight limit load, 222 kN (O'Farrell & Clark 2022,

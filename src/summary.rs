@@ -75,7 +75,8 @@ pub fn json(loaded: &LoadedScenario, run: &RunOutput, wall_s: f64) -> Value {
         "steps": run.steps,
         "rhs_evaluations": run.rhs_evals,
         "wall_time_s": num(wall_s),
-        "events": run.events.iter().map(|e| json!({"name": e.name, "time_s": num(e.time_s)})).collect::<Vec<_>>(),
+        "events": run.events.iter().map(|e| json!({"name": e.name, "time_s": num(e.time_s), "by_backup": e.by_backup})).collect::<Vec<_>>(),
+        "separation": run.separation.map(|c| json!({"altitude_agl_m": num(c.altitude_agl_m), "predicted_speed_mps": num(c.predicted_speed_mps), "profile_height_m": num(c.profile_height_m)})),
         "lines": lines,
         "deploys": deploys,
         "recontact": pairs,
@@ -97,7 +98,15 @@ pub fn human(sc: &Scenario, run: &RunOutput, wall_s: f64) -> String {
     );
     let _ = writeln!(s, "events:");
     for e in &run.events {
-        let _ = writeln!(s, "  {:>10.4} s  {}", e.time_s, e.name);
+        let by = if e.by_backup { " (backup trigger)" } else { "" };
+        let _ = writeln!(s, "  {:>10.4} s  {}{by}", e.time_s, e.name);
+    }
+    if let Some(c) = &run.separation {
+        let _ = writeln!(
+            s,
+            "separation altitude chosen: {:.0} m above ground (predicted descent {:.1} m/s, profile height {:.0} m)",
+            c.altitude_agl_m, c.predicted_speed_mps, c.profile_height_m
+        );
     }
     if !run.deploys.is_empty() {
         let _ = writeln!(s, "deploys:");

@@ -22,6 +22,10 @@ pub const CASES: &[(&str, &str)] = &[
         ":38:49: events.open.trigger.line: no line named `tether`",
     ),
     (
+        "unknown-body-in-backup-trigger",
+        ":39:54: events.open.backup_trigger.body: no body named `ghost`",
+    ),
+    (
         "negative-mass",
         ":17:14: parts.canopy.mass_kg: must be > 0, got -20",
     ),

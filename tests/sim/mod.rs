@@ -11,6 +11,7 @@ mod node;
 mod orbit;
 mod recontact;
 mod rigid_body;
+mod separation;
 mod snatch;
 mod split;
 mod terminal;

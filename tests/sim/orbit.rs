@@ -63,6 +63,7 @@ pub fn orbit_error(method: Method, frac: f64) -> f64 {
             direction: Direction::Rising,
             threshold: frac * period,
         },
+        backup: None,
         armed_by: None,
         actions: vec![Action::EndRun],
     });

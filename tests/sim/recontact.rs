@@ -164,6 +164,7 @@ fn separation(inward: bool) -> Clearance {
             direction: Direction::Rising,
             threshold: 0.1,
         },
+        backup: None,
         armed_by: None,
         actions: vec![Action::Detach {
             from: parent,

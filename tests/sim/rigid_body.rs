@@ -64,6 +64,7 @@ fn symmetric_top_precesses_at_the_theoretical_rates() {
             direction: Direction::Rising,
             threshold: t_end,
         },
+        backup: None,
         armed_by: None,
         actions: vec![Action::EndRun],
     });

@@ -102,6 +102,7 @@ fn snatch_peak_and_rebound_match_the_damped_oscillator() {
             direction: Direction::Rising,
             threshold: 0.0,
         },
+        backup: None,
         armed_by: None,
         actions: vec![],
     });
@@ -112,6 +113,7 @@ fn snatch_peak_and_rebound_match_the_damped_oscillator() {
             direction: Direction::Falling,
             threshold: 0.0,
         },
+        backup: None,
         armed_by: Some(stretch),
         actions: vec![Action::EndRun],
     });

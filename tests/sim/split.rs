@@ -55,6 +55,7 @@ fn scenario(split_heatshield: bool) -> (Scenario, [BodyId; 3], Vec3, Vec3) {
             direction: Direction::Rising,
             threshold: 1.0,
         },
+        backup: None,
         armed_by: None,
         actions: vec![Action::Detach {
             from: ev,
@@ -73,6 +74,7 @@ fn scenario(split_heatshield: bool) -> (Scenario, [BodyId; 3], Vec3, Vec3) {
             direction: Direction::Rising,
             threshold: 2.0,
         },
+        backup: None,
         armed_by: None,
         actions: if split_heatshield {
             vec![Action::Detach {

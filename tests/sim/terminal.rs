@@ -80,6 +80,7 @@ fn descent_speed_reaches_the_terminal_velocity() {
             direction: Direction::Rising,
             threshold: 0.0,
         },
+        backup: None,
         armed_by: None,
         actions: vec![Action::StartInflation(chute)],
     });

@@ -40,8 +40,14 @@ pub enum Extract {
     Touchdown(String, u8),
     /// Event time by name.
     Event(String),
+    /// 1 if the named event was fired by its backup trigger, 0 by its own, NaN if it did not
+    /// fire.
+    EventByBackup(String),
     /// Bank reversals the entry guidance commanded (NaN without closed-loop guidance).
     GuidanceReversals,
+    /// The separation altitude the guidance chose: 0 height above ground, 1 predicted descent
+    /// speed (NaN if it chose none).
+    Separation(u8),
 }
 
 /// A summary column.
@@ -162,12 +168,31 @@ pub fn columns(sc: &Scenario, inputs: &[(String, &'static str)]) -> Vec<ColumnSp
             "s",
             Extract::Event(e.name.clone()),
         ));
+        if e.backup.is_some() {
+            c.push(out(
+                col::event_by_backup(&e.name),
+                "1",
+                Extract::EventByBackup(e.name.clone()),
+            ));
+        }
     }
     if sc.guidance.as_ref().is_some_and(|g| g.closed_loop) {
         c.push(out(
             "guidance.reversals".into(),
             "1",
             Extract::GuidanceReversals,
+        ));
+    }
+    if sc.guidance.as_ref().is_some_and(|g| g.separation.is_some()) {
+        c.push(out(
+            "guidance.separation.altitude_agl_m".into(),
+            "m",
+            Extract::Separation(0),
+        ));
+        c.push(out(
+            "guidance.separation.predicted_speed_mps".into(),
+            "m/s",
+            Extract::Separation(1),
         ));
     }
     c
@@ -207,6 +232,14 @@ fn extract(o: &RunOutput, e: &Extract) -> f64 {
             None => nan,
         },
         Extract::GuidanceReversals => o.guidance.as_ref().map_or(nan, |g| g.reversals as f64),
+        Extract::Separation(k) => o.separation.map_or(nan, |c| {
+            [c.altitude_agl_m, c.predicted_speed_mps][*k as usize]
+        }),
+        Extract::EventByBackup(name) => o
+            .events
+            .iter()
+            .find(|x| &x.name == name)
+            .map_or(nan, |x| if x.by_backup { 1.0 } else { 0.0 }),
         Extract::Event(name) => o
             .events
             .iter()

@@ -105,6 +105,18 @@ pub struct RawGuidance {
     pub range_trigger_window_mps: Option<[f64; 2]>,
     #[serde(default)]
     pub navigation: Option<RawNavigation>,
+    #[serde(default)]
+    pub separation: Option<RawSeparation>,
+}
+
+/// `guidance.separation:` the lander-separation altitude rule.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSeparation {
+    /// The event whose `altitude_agl_m` threshold the rule sets.
+    pub event: String,
+    /// Band the chosen height is clamped to, m above ground.
+    pub altitude_agl_m: [f64; 2],
 }
 
 /// `guidance.navigation:` errors (inertial axes; absent: zero).
@@ -533,6 +545,9 @@ pub enum RawAction {
 #[serde(deny_unknown_fields)]
 pub struct RawEvent {
     pub trigger: RawTrigger,
+    /// A second trigger: the event fires on whichever comes first.
+    #[serde(default)]
+    pub backup_trigger: Option<RawTrigger>,
     #[serde(default)]
     pub after: Option<String>,
     /// Actions as single-key maps (`- detach: {...}`), or bare names for unit actions.

@@ -101,6 +101,8 @@ pub struct EventRecord {
     pub name: String,
     /// Time, s.
     pub time_s: f64,
+    /// Fired by the event's backup trigger rather than its own.
+    pub by_backup: bool,
 }
 
 /// Why a run ended normally.
@@ -192,6 +194,8 @@ pub struct RunOutput {
     pub history: Option<History>,
     /// What the closed-loop entry guidance did, if it flew.
     pub guidance: Option<GuidanceSummary>,
+    /// The separation altitude the guidance chose and what it chose it from, if it did.
+    pub separation: Option<crate::control::SeparationChoice>,
 }
 
 /// What the guidance did over a run.

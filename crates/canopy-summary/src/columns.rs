@@ -140,6 +140,11 @@ pub fn event_time(name: &str) -> String {
     format!("event.{name}.time_s")
 }
 
+/// `event.<name>.by_backup`: 1 when the event's backup trigger fired it.
+pub fn event_by_backup(name: &str) -> String {
+    format!("event.{name}.by_backup")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

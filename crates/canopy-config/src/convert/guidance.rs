@@ -11,6 +11,7 @@ pub(super) fn guidance(
     g: &RawGuidance,
     body: BodyId,
     reference_end: EventId,
+    separation_event: Option<EventId>,
 ) -> ConfigResult<GuidanceSpec> {
     let b = "guidance";
     let closed_loop = match g.mode.as_deref() {
@@ -72,6 +73,21 @@ pub(super) fn guidance(
             "must be [low, high] with low < high",
         ));
     }
+    let separation = match (&g.separation, separation_event) {
+        (Some(r), Some(event)) => {
+            let p = format!("{b}.separation.altitude_agl_m");
+            let lo = nonneg("separation.altitude_agl_m[0]", r.altitude_agl_m[0])?;
+            let hi = ctx.finite(&format!("{p}[1]"), r.altitude_agl_m[1])?;
+            if lo >= hi {
+                return Err(ctx.err(&p, "must be [low, high] with low < high"));
+            }
+            Some(SeparationRule {
+                event,
+                altitude_agl_m: [lo, hi],
+            })
+        }
+        _ => None,
+    };
     Ok(GuidanceSpec {
         body,
         params,
@@ -80,6 +96,7 @@ pub(super) fn guidance(
         reference_end,
         navigation,
         range_trigger_window_mps: window,
+        separation,
     })
 }
 

@@ -178,53 +178,63 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
     }
     for (name, e) in &raw.events.0 {
         let base = format!("events.{name}");
-        let t = &e.trigger;
-        let tp = format!("{base}.trigger");
-        let need_body = || -> ConfigResult<BodyId> {
-            let b = t
-                .body
-                .as_ref()
-                .ok_or_else(|| ctx.err(&tp, format!("quantity `{}` needs `body`", t.quantity)))?;
-            body_id(&format!("{tp}.body"), b)
+        let trigger = |t: &RawTrigger, tp: String| -> ConfigResult<Trigger> {
+            let need_body = || -> ConfigResult<BodyId> {
+                let b = t.body.as_ref().ok_or_else(|| {
+                    ctx.err(&tp, format!("quantity `{}` needs `body`", t.quantity))
+                })?;
+                body_id(&format!("{tp}.body"), b)
+            };
+            let quantity = match t.quantity.as_str() {
+                "time" => Quantity::Time,
+                "time_since" => {
+                    let ev = t
+                        .event
+                        .as_ref()
+                        .ok_or_else(|| ctx.err(&tp, "quantity `time_since` needs `event`"))?;
+                    Quantity::TimeSince(event_id(&format!("{tp}.event"), ev)?)
+                }
+                "mach" => Quantity::Mach(need_body()?),
+                "dynamic_pressure_pa" => Quantity::DynamicPressure(need_body()?),
+                "altitude_agl_m" => Quantity::AltitudeAgl(need_body()?),
+                "altitude_m" => Quantity::Altitude(need_body()?),
+                "airspeed_mps" => Quantity::Airspeed(need_body()?),
+                "radius_m" => Quantity::Radius(need_body()?),
+                "navigated_speed_mps" => Quantity::NavigatedSpeed(need_body()?),
+                "range_to_go_m" => Quantity::RangeToGo(need_body()?),
+                "line_extension_m" => {
+                    let l = t
+                        .line
+                        .as_ref()
+                        .ok_or_else(|| ctx.err(&tp, "quantity `line_extension_m` needs `line`"))?;
+                    Quantity::LineExtension(line_id(&format!("{tp}.line"), l)?)
+                }
+                other => {
+                    return Err(ctx.err(
+                        &format!("{tp}.quantity"),
+                        format!(
+                            "unknown quantity `{other}`; expected one of time, time_since, mach, dynamic_pressure_pa, altitude_agl_m, altitude_m, airspeed_mps, radius_m, navigated_speed_mps, range_to_go_m, line_extension_m"
+                        ),
+                    ));
+                }
+            };
+            let (direction, threshold) = match (t.below, t.above) {
+                (Some(v), None) => (Direction::Falling, ctx.finite(&format!("{tp}.below"), v)?),
+                (None, Some(v)) => (Direction::Rising, ctx.finite(&format!("{tp}.above"), v)?),
+                _ => return Err(ctx.err(&tp, "give exactly one of `below` or `above`")),
+            };
+            Ok(Trigger {
+                quantity,
+                direction,
+                threshold,
+            })
         };
-        let quantity = match t.quantity.as_str() {
-            "time" => Quantity::Time,
-            "time_since" => {
-                let ev = t
-                    .event
-                    .as_ref()
-                    .ok_or_else(|| ctx.err(&tp, "quantity `time_since` needs `event`"))?;
-                Quantity::TimeSince(event_id(&format!("{tp}.event"), ev)?)
-            }
-            "mach" => Quantity::Mach(need_body()?),
-            "dynamic_pressure_pa" => Quantity::DynamicPressure(need_body()?),
-            "altitude_agl_m" => Quantity::AltitudeAgl(need_body()?),
-            "altitude_m" => Quantity::Altitude(need_body()?),
-            "airspeed_mps" => Quantity::Airspeed(need_body()?),
-            "radius_m" => Quantity::Radius(need_body()?),
-            "navigated_speed_mps" => Quantity::NavigatedSpeed(need_body()?),
-            "range_to_go_m" => Quantity::RangeToGo(need_body()?),
-            "line_extension_m" => {
-                let l = t
-                    .line
-                    .as_ref()
-                    .ok_or_else(|| ctx.err(&tp, "quantity `line_extension_m` needs `line`"))?;
-                Quantity::LineExtension(line_id(&format!("{tp}.line"), l)?)
-            }
-            other => {
-                return Err(ctx.err(
-                    &format!("{tp}.quantity"),
-                    format!(
-                        "unknown quantity `{other}`; expected one of time, time_since, mach, dynamic_pressure_pa, altitude_agl_m, altitude_m, airspeed_mps, radius_m, navigated_speed_mps, range_to_go_m, line_extension_m"
-                    ),
-                ));
-            }
-        };
-        let (direction, threshold) = match (t.below, t.above) {
-            (Some(v), None) => (Direction::Falling, ctx.finite(&format!("{tp}.below"), v)?),
-            (None, Some(v)) => (Direction::Rising, ctx.finite(&format!("{tp}.above"), v)?),
-            _ => return Err(ctx.err(&tp, "give exactly one of `below` or `above`")),
-        };
+        let primary = trigger(&e.trigger, format!("{base}.trigger"))?;
+        let backup = e
+            .backup_trigger
+            .as_ref()
+            .map(|t| trigger(t, format!("{base}.backup_trigger")))
+            .transpose()?;
         let armed_by = e
             .after
             .as_ref()
@@ -292,11 +302,8 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
         }
         sc.add_event(EventSpec {
             name: name.clone(),
-            trigger: Trigger {
-                quantity,
-                direction,
-                threshold,
-            },
+            trigger: primary,
+            backup,
             armed_by,
             actions,
         });
@@ -402,7 +409,18 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
     if let Some(g) = &raw.guidance {
         let body = body_id("guidance.body", &g.body)?;
         let end = event_id("guidance.reference_end", &g.reference_end)?;
-        sc.guidance = Some(super::guidance::guidance(ctx, g, body, end)?);
+        let separation_event = g
+            .separation
+            .as_ref()
+            .map(|r| event_id("guidance.separation.event", &r.event))
+            .transpose()?;
+        sc.guidance = Some(super::guidance::guidance(
+            ctx,
+            g,
+            body,
+            end,
+            separation_event,
+        )?);
     }
     Ok(sc)
 }

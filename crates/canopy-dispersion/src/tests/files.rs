@@ -73,7 +73,7 @@ fn shipped_dispersion_files_load_and_stay_valid() {
         names.contains(&"atmosphere.density_perturbation@10000m".to_string()),
         "{names:?}"
     );
-    assert!(names.contains(&"events.lander_separation.trigger.below".to_string()));
+    assert!(names.contains(&"events.heatshield_jettison.trigger.above".to_string()));
 }
 
 /// A few dispersed runs of the full file fly to the end: every event of the scenario fires, in

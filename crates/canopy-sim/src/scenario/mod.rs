@@ -6,7 +6,9 @@
 
 use crate::aero::AeroModel;
 use crate::atmosphere::Atmosphere;
-pub use crate::control::{ControllerSpec, EtpcParams, EtpcTable, TerminalDescentSpec};
+pub use crate::control::{
+    ControllerSpec, EtpcParams, EtpcTable, SeparationChoice, TerminalDescentSpec,
+};
 pub use crate::geometry::Shape;
 pub use crate::integrator::Method;
 use crate::line::TensionLaw;
@@ -260,6 +262,9 @@ pub struct EventSpec {
     pub name: String,
     /// Firing condition.
     pub trigger: Trigger,
+    /// A second condition that fires the event if it comes first (a backup: a deploy that must
+    /// not come lower than an altitude, whatever the Mach number).
+    pub backup: Option<Trigger>,
     /// Armed only after this event has fired (and at once if its condition already holds).
     pub armed_by: Option<EventId>,
     /// Actions, applied in order.
@@ -394,6 +399,19 @@ pub struct GuidanceSpec {
     pub navigation: NavErrors,
     /// Navigated-speed window (low, high) of the range trigger, m/s.
     pub range_trigger_window_mps: [f64; 2],
+    /// The separation-altitude rule, if the guidance chooses where its body leaves the
+    /// parachute.
+    pub separation: Option<SeparationRule>,
+}
+
+/// The guidance's lander-separation rule (docs/entry-guidance-design.md §9): which event's
+/// altitude threshold it sets, when that event is armed, and the band it chooses in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeparationRule {
+    /// The event whose `altitude_agl_m` threshold the rule sets.
+    pub event: EventId,
+    /// Lowest and highest separation height above ground, m.
+    pub altitude_agl_m: [f64; 2],
 }
 
 /// A complete simulation case.

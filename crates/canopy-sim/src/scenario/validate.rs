@@ -98,6 +98,9 @@ impl Scenario {
                     "must be [low, high] with low < high",
                 ));
             }
+            if let Some(rule) = &g.separation {
+                check_separation_rule(self, g, rule)?;
+            }
         }
         for p in &self.parts {
             let base = format!("parts.{}", p.name);
@@ -356,49 +359,48 @@ impl Scenario {
                 Err(err(path, "names a body that does not exist"))
             }
         };
+        let check_trigger =
+            |ei: usize, trigger: &Trigger, tp: String| -> Result<(), ScenarioError> {
+                if !trigger.threshold.is_finite() {
+                    return Err(err(format!("{tp}.threshold"), "must be finite"));
+                }
+                match trigger.quantity {
+                    Quantity::Time => {}
+                    Quantity::TimeSince(x) => {
+                        if x.0 >= ne {
+                            return Err(err(tp.clone(), "waits for an event that does not exist"));
+                        }
+                        if x.0 == ei {
+                            return Err(err(tp.clone(), "waits for itself and can never fire"));
+                        }
+                    }
+                    Quantity::Mach(b)
+                    | Quantity::DynamicPressure(b)
+                    | Quantity::AltitudeAgl(b)
+                    | Quantity::Altitude(b)
+                    | Quantity::Airspeed(b)
+                    | Quantity::Radius(b) => body_ok(b, tp.clone())?,
+                    Quantity::NavigatedSpeed(b) | Quantity::RangeToGo(b) => {
+                        if self.guidance.as_ref().is_none_or(|g| g.body != b) {
+                            return Err(err(
+                                tp.clone(),
+                                "a navigated quantity needs the body to be the guidance's body",
+                            ));
+                        }
+                    }
+                    Quantity::LineExtension(l) => {
+                        if l.0 >= nl {
+                            return Err(err(tp.clone(), "names a line that does not exist"));
+                        }
+                    }
+                }
+                Ok(())
+            };
         for (ei, e) in self.events.iter().enumerate() {
             let base = format!("events.{}", e.name);
-            if !e.trigger.threshold.is_finite() {
-                return Err(err(format!("{base}.trigger.threshold"), "must be finite"));
-            }
-            match e.trigger.quantity {
-                Quantity::Time => {}
-                Quantity::TimeSince(x) => {
-                    if x.0 >= ne {
-                        return Err(err(
-                            format!("{base}.trigger"),
-                            "waits for an event that does not exist",
-                        ));
-                    }
-                    if x.0 == ei {
-                        return Err(err(
-                            format!("{base}.trigger"),
-                            "waits for itself and can never fire",
-                        ));
-                    }
-                }
-                Quantity::Mach(b)
-                | Quantity::DynamicPressure(b)
-                | Quantity::AltitudeAgl(b)
-                | Quantity::Altitude(b)
-                | Quantity::Airspeed(b)
-                | Quantity::Radius(b) => body_ok(b, format!("{base}.trigger"))?,
-                Quantity::NavigatedSpeed(b) | Quantity::RangeToGo(b) => {
-                    if self.guidance.as_ref().is_none_or(|g| g.body != b) {
-                        return Err(err(
-                            format!("{base}.trigger"),
-                            "a navigated quantity needs the body to be the guidance's body",
-                        ));
-                    }
-                }
-                Quantity::LineExtension(l) => {
-                    if l.0 >= nl {
-                        return Err(err(
-                            format!("{base}.trigger"),
-                            "names a line that does not exist",
-                        ));
-                    }
-                }
+            check_trigger(ei, &e.trigger, format!("{base}.trigger"))?;
+            if let Some(b) = &e.backup {
+                check_trigger(ei, b, format!("{base}.backup_trigger"))?;
             }
             if let Some(a) = e.armed_by
                 && (a.0 >= ne || a.0 == ei)
@@ -620,6 +622,55 @@ fn unique<'a>(names: impl Iterator<Item = &'a str>, what: &str) -> Result<(), Sc
     }
     if let Some(e) = v.iter().find(|n| n.is_empty()) {
         return Err(err(format!("{what}.{e}"), "empty name"));
+    }
+    Ok(())
+}
+
+/// The separation rule sets an event's altitude threshold when that event is armed, and the
+/// height it picks is the guided body's powered-descent profile: so the event must exist, wait
+/// for another event, watch the guided body's height above ground falling, and the body must
+/// have engines.
+fn check_separation_rule(
+    sc: &Scenario,
+    g: &GuidanceSpec,
+    rule: &SeparationRule,
+) -> Result<(), ScenarioError> {
+    let path = "guidance.separation";
+    let Some(e) = sc.events.get(rule.event.0) else {
+        return Err(err(format!("{path}.event"), "must name an event"));
+    };
+    if e.armed_by.is_none() {
+        return Err(err(
+            format!("{path}.event"),
+            format!(
+                "event `{}` needs `after:`: the rule chooses its altitude from the state when that event fires",
+                e.name
+            ),
+        ));
+    }
+    if e.trigger.quantity != Quantity::AltitudeAgl(g.body)
+        || e.trigger.direction != Direction::Falling
+    {
+        return Err(err(
+            format!("{path}.event"),
+            format!(
+                "event `{}` must trigger on `altitude_agl_m` of the guidance's body, `below`",
+                e.name
+            ),
+        ));
+    }
+    if sc.bodies[g.body.0].propulsion.is_none() {
+        return Err(err(
+            format!("{path}.event"),
+            "the guidance's body needs `propulsion` (the rule uses its descent profile)",
+        ));
+    }
+    let [lo, hi] = rule.altitude_agl_m;
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+        return Err(err(
+            format!("{path}.altitude_agl_m"),
+            format!("must be [low, high] with 0 <= low < high, got [{lo}, {hi}]"),
+        ));
     }
     Ok(())
 }

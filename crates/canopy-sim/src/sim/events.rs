@@ -17,6 +17,8 @@ use crate::sim::state::InflationStart;
 pub(crate) enum Watch {
     /// The trigger of the scenario's event with this index.
     Event(usize),
+    /// The backup trigger of the scenario's event with this index.
+    EventBackup(usize),
     /// A body reaching its touchdown height.
     Touchdown(usize),
     /// A parachute reaching full open (ends its inflation; fires nothing).
@@ -36,39 +38,47 @@ impl Simulation {
                 Some(t - start.full_open_time_s())
             }
             Watch::Event(e) => {
-                let trigger = &self.scenario.events[e].trigger;
-                let body = |b: BodyId| {
-                    if self.discrete.bodies[b.0].active {
-                        Some(&eval.bodies[b.0])
-                    } else {
-                        None
-                    }
-                };
-                let q = match trigger.quantity {
-                    Quantity::Time => t,
-                    Quantity::TimeSince(x) => t - self.discrete.event_fired[x.0]?,
-                    Quantity::Mach(b) => body(b)?.mach,
-                    Quantity::DynamicPressure(b) => body(b)?.dynamic_pressure_pa,
-                    Quantity::AltitudeAgl(b) => body(b)?.height_agl_m,
-                    Quantity::Altitude(b) => body(b)?.geo.altitude_m,
-                    Quantity::Airspeed(b) => body(b)?.airspeed_mps,
-                    Quantity::Radius(b) => match self.scenario.planet.shape {
-                        PlanetShape::Flat(_) => body(b)?.position.z,
-                        PlanetShape::Ellipsoid(_) => body(b)?.position.norm(),
-                    },
-                    Quantity::NavigatedSpeed(_) => self.navigated_quantity(false, t, eval)?,
-                    Quantity::RangeToGo(_) => self.navigated_quantity(true, t, eval)?,
-                    Quantity::LineExtension(l) => {
-                        let line = &eval.lines[l.0];
-                        if !line.present {
-                            return None;
-                        }
-                        line.extension_m
-                    }
-                };
-                Some(q - trigger.threshold)
+                let threshold = self.discrete.event_threshold[e];
+                Some(self.quantity(self.scenario.events[e].trigger.quantity, t, eval)? - threshold)
+            }
+            Watch::EventBackup(e) => {
+                let trigger = self.scenario.events[e].backup.as_ref()?;
+                Some(self.quantity(trigger.quantity, t, eval)? - trigger.threshold)
             }
         }
+    }
+
+    /// Value of a trigger quantity from an evaluation, or None if it cannot be evaluated now.
+    fn quantity(&self, quantity: Quantity, t: f64, eval: &Evaluation) -> Option<f64> {
+        let body = |b: BodyId| {
+            if self.discrete.bodies[b.0].active {
+                Some(&eval.bodies[b.0])
+            } else {
+                None
+            }
+        };
+        Some(match quantity {
+            Quantity::Time => t,
+            Quantity::TimeSince(x) => t - self.discrete.event_fired[x.0]?,
+            Quantity::Mach(b) => body(b)?.mach,
+            Quantity::DynamicPressure(b) => body(b)?.dynamic_pressure_pa,
+            Quantity::AltitudeAgl(b) => body(b)?.height_agl_m,
+            Quantity::Altitude(b) => body(b)?.geo.altitude_m,
+            Quantity::Airspeed(b) => body(b)?.airspeed_mps,
+            Quantity::Radius(b) => match self.scenario.planet.shape {
+                PlanetShape::Flat(_) => body(b)?.position.z,
+                PlanetShape::Ellipsoid(_) => body(b)?.position.norm(),
+            },
+            Quantity::NavigatedSpeed(_) => self.navigated_quantity(false, t, eval)?,
+            Quantity::RangeToGo(_) => self.navigated_quantity(true, t, eval)?,
+            Quantity::LineExtension(l) => {
+                let line = &eval.lines[l.0];
+                if !line.present {
+                    return None;
+                }
+                line.extension_m
+            }
+        })
     }
 
     /// Whether the watched condition is met at value `g` (the side of the threshold it fires on).
@@ -76,10 +86,10 @@ impl Simulation {
         match watch {
             Watch::Touchdown(_) => g <= 0.0,
             Watch::InflationDone(_) => g >= 0.0,
-            Watch::Event(e) => match self.scenario.events[e].trigger.direction {
-                Direction::Falling => g <= 0.0,
-                Direction::Rising => g >= 0.0,
-            },
+            Watch::Event(e) => fires(self.scenario.events[e].trigger.direction, g),
+            Watch::EventBackup(e) => self.scenario.events[e]
+                .backup
+                .is_some_and(|b| fires(b.direction, g)),
         }
     }
 
@@ -96,6 +106,9 @@ impl Simulation {
                 continue;
             }
             w.push(Watch::Event(ei));
+            if e.backup.is_some() {
+                w.push(Watch::EventBackup(ei));
+            }
         }
         for (bi, b) in self.discrete.bodies.iter().enumerate() {
             if b.flying() {
@@ -173,12 +186,13 @@ impl Simulation {
                 self.land(b);
                 Ok(None)
             }
-            Watch::Event(e) => {
+            Watch::Event(e) | Watch::EventBackup(e) => {
                 self.discrete.event_fired[e] = Some(self.t);
                 let name = self.scenario.events[e].name.clone();
                 self.events.push(EventRecord {
                     name: name.clone(),
                     time_s: self.t,
+                    by_backup: matches!(watch, Watch::EventBackup(_)),
                 });
                 let actions = self.scenario.events[e].actions.clone();
                 for a in &actions {
@@ -190,6 +204,7 @@ impl Simulation {
                     // later actions see the state the earlier ones left
                     self.refresh_derivative();
                 }
+                self.choose_separation_altitude(e);
                 Ok(Some(name))
             }
         }
@@ -238,5 +253,13 @@ impl Simulation {
         self.y_trial = y;
         self.side_eval = eval;
         hi
+    }
+}
+
+/// Whether a trigger crossing the given way is met at value `g`.
+fn fires(direction: Direction, g: f64) -> bool {
+    match direction {
+        Direction::Falling => g <= 0.0,
+        Direction::Rising => g >= 0.0,
     }
 }

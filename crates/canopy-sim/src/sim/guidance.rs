@@ -125,12 +125,14 @@ impl Simulation {
             run.log.push(EventRecord {
                 name: p.name().to_string(),
                 time_s: self.t,
+                by_backup: false,
             });
         }
         if out.reversed {
             run.log.push(EventRecord {
                 name: "guidance.reversal".to_string(),
                 time_s: self.t,
+                by_backup: false,
             });
         }
         let hold = match out.reference_correction {
@@ -145,6 +147,42 @@ impl Simulation {
             *held = Some(hold);
             self.refresh_derivative();
         }
+    }
+
+    /// After event `fired`: if it arms the event the separation rule sets, chooses that event's
+    /// altitude from what the navigation reports now (speed and sensed acceleration).
+    pub(super) fn choose_separation_altitude(&mut self, fired: usize) {
+        let Some(g) = self.scenario.guidance.as_ref() else {
+            return;
+        };
+        let Some(rule) = g.separation else {
+            return;
+        };
+        if self.scenario.events[rule.event.0].armed_by.map(|a| a.0) != Some(fired)
+            || !self.discrete.bodies[g.body.0].flying()
+        {
+            return;
+        }
+        // validation guarantees the guided body has engines
+        let Some(descent) = self.scenario.bodies[g.body.0].propulsion.as_ref() else {
+            return;
+        };
+        let m = self.discrete.bodies[g.body.0].mass_kg;
+        let nav = nav_sample(&self.scenario, g, self.t, &self.eval, m);
+        let gravity = self
+            .scenario
+            .planet
+            .gravity(&self.eval.bodies[g.body.0].position)
+            .norm();
+        let choice = control::separation_altitude(
+            rule.altitude_agl_m,
+            descent,
+            nav.velocity_mps.norm(),
+            nav.sensed_mps2,
+            gravity,
+        );
+        self.discrete.event_threshold[rule.event.0] = choice.altitude_agl_m;
+        self.separation = Some(choice);
     }
 
     /// What the guidance's navigation reports now (None without guidance).

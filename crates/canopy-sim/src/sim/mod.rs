@@ -101,6 +101,8 @@ pub struct Simulation {
     deadline: Option<(std::time::Instant, f64)>,
     /// Closed-loop entry guidance, while it runs.
     guidance: Option<guidance::GuidanceRun>,
+    /// The separation altitude the guidance chose, once it has.
+    separation: Option<crate::control::SeparationChoice>,
 }
 
 impl Simulation {
@@ -167,6 +169,11 @@ impl Simulation {
             owner,
             line_connected: scenario.lines.iter().map(|l| l.connected).collect(),
             event_fired: vec![None; scenario.events.len()],
+            event_threshold: scenario
+                .events
+                .iter()
+                .map(|e| e.trigger.threshold)
+                .collect(),
             node_lines,
             nodes_placed_at_s: scenario.start_time_s,
         };
@@ -251,6 +258,7 @@ impl Simulation {
                     log: Vec::new(),
                     done: false,
                 }),
+            separation: None,
             y,
             discrete,
             scenario,

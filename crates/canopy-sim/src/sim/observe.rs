@@ -355,6 +355,7 @@ impl Simulation {
             steps: self.steps,
             rhs_evals: self.solver.stats.rhs_evals,
             guidance,
+            separation: self.separation,
             history: self.history.map(|h| h.data),
         }
     }

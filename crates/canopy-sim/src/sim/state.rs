@@ -126,6 +126,9 @@ pub(crate) struct DiscreteState {
     pub line_connected: Vec<bool>,
     /// Time each event fired, s.
     pub event_fired: Vec<Option<f64>>,
+    /// Threshold of each event's trigger: the scenario's, or the one the guidance chose when
+    /// the event was armed (the separation rule).
+    pub event_threshold: Vec<f64>,
     /// Lines at each node.
     pub node_lines: Vec<Vec<NodeLine>>,
     /// When the node slots were last placed (the last accepted point), s: a placement starts
