@@ -52,6 +52,25 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+/// Scenario values that the simulation sets for itself while it runs, with what sets them: a
+/// dispersion of one would be recorded as applied and then overwritten, so it is refused. Today
+/// that is the threshold the guidance's separation rule chooses (`guidance.separation`).
+pub fn run_time_paths(document: &serde_yaml::Value) -> Vec<(String, &'static str)> {
+    let mut paths = Vec::new();
+    if let Some(event) = document
+        .get("guidance")
+        .and_then(|g| g.get("separation"))
+        .and_then(|s| s.get("event"))
+        .and_then(|e| e.as_str())
+    {
+        paths.push((
+            format!("events.{event}.trigger.below"),
+            "chosen at run time by guidance.separation",
+        ));
+    }
+    paths
+}
+
 /// Reads and converts a scenario file; CSV tables it names are read relative to its folder.
 pub fn load_scenario(path: &Path) -> Result<LoadedScenario, ConfigError> {
     let text = read_text(path)?;

@@ -447,7 +447,24 @@ impl DispersionFile {
 
     /// Checks every path against the scenario document (called by load_dispersions too).
     pub fn check_against(&self, scenario: &serde_yaml::Value) -> Result<(), ConfigError> {
+        let run_time = canopy_config::run_time_paths(scenario);
         for p in &self.parameters {
+            for (j, dp) in p.paths.iter().enumerate() {
+                if let Some((_, why)) = run_time.iter().find(|(path, _)| *path == dp.text) {
+                    let at = if self.listed(p) {
+                        format!("{}.path[{j}]", p.field)
+                    } else {
+                        format!("{}.path", p.field)
+                    };
+                    return Err(self.err(
+                        &at,
+                        format!(
+                            "`{}` is {why}, so a dispersed value would never be flown; disperse what it is chosen from instead",
+                            dp.text
+                        ),
+                    ));
+                }
+            }
             let profile = matches!(p.dist, Dist::AltitudeProfile { .. });
             for (j, dp) in p.paths.iter().enumerate() {
                 dp.check(scenario, p.apply, profile).map_err(|m| {

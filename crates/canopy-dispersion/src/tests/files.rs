@@ -176,3 +176,23 @@ fn a_list_at_the_top_level_is_refused_in_the_formats_words() {
     );
     assert!(!e.to_string().contains("Raw"), "{e}");
 }
+
+/// The separation threshold the guidance chooses at run time cannot be dispersed: the value
+/// would be recorded as applied and then overwritten. The refusal names the parameter.
+#[test]
+fn a_threshold_the_guidance_chooses_is_refused_as_a_dispersion() {
+    let scenario = repo().join("scenarios/mars-smart-lander.yaml");
+    let text = format!(
+        "scenario: {}\nparameters:\n  - path: events.lander_separation.trigger.below\n    apply: absolute\n    distribution: {{type: uniform, min: 500.0, max: 800.0}}\n",
+        scenario.display()
+    );
+    let d = parse_dispersions(&text, Path::new("d.yaml")).unwrap();
+    let doc: Value = serde_yaml::from_str(&std::fs::read_to_string(&scenario).unwrap()).unwrap();
+    let e = d.check_against(&doc).unwrap_err();
+    assert_eq!((e.line, e.column), (3, 11), "{e}");
+    assert!(
+        e.message
+            .contains("chosen at run time by guidance.separation"),
+        "{e}"
+    );
+}
