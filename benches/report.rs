@@ -117,7 +117,7 @@ fn table(n: u64) -> Vec<TypedColumn> {
 
 fn input<'a>(t: &'a [TypedColumn], meta: &'a [(String, String)]) -> Input<'a> {
     Input {
-        table: t,
+        table: t.into(),
         metadata: meta,
         parts: 1,
         campaign_dir: "out/bench".into(),
@@ -139,7 +139,7 @@ fn report(c: &mut Criterion) {
     for n in [10_000u64, 100_000] {
         let t = table(n);
         g.bench_function(format!("statistics-{n}-runs"), |b| {
-            b.iter(|| canopy_report::build(&input(&t, &meta)))
+            b.iter(|| canopy_report::build(&input(&t, &meta)).unwrap())
         });
     }
     let t = table(10_000);

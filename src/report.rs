@@ -12,9 +12,10 @@ pub fn report(
     scenario: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
-    // the report reads every number but not the per-pair `kind` text, the `end` reason or a
-    // subset row's coordinates: at 47 pairs (MSL) the text alone is most of a row's memory
-    let table = canopy_summary::parts::read_campaign_with(dir, &|name| {
+    // the part files are opened (footers only) and each analysis reads the columns it needs
+    // when it needs them, so a 10^6-run campaign is never held whole; the report uses every
+    // number but not the per-pair `kind` text, the `end` reason or a subset row's coordinates
+    let table = canopy_summary::parts::CampaignColumns::open(dir, &|name| {
         !((name.starts_with("recontact.")
             && name.ends_with(&format!(".{}", canopy_summary::columns::RECONTACT_KIND)))
             || name == canopy_summary::columns::END
@@ -77,9 +78,9 @@ pub fn report(
         (None, None) => Default::default(),
     };
     let input_data = canopy_report::Input {
-        table: &table.columns,
-        metadata: &table.metadata,
-        parts: table.parts,
+        table: (&table).into(),
+        metadata: table.metadata(),
+        parts: table.parts(),
         campaign_dir: dir.display().to_string(),
         command: crate::command_name(),
         requirements,

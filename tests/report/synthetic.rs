@@ -53,7 +53,7 @@ fn input<'a>(
     reqs: Vec<Requirement>,
 ) -> Input<'a> {
     Input {
-        table: t,
+        table: t.into(),
         metadata: meta,
         parts: 1,
         campaign_dir: "out/my campaign".into(),
@@ -99,7 +99,7 @@ fn loads_percentiles_margins_and_worst_runs() {
         min: None,
         percentile: None,
     };
-    let r = build(&input(&t, &meta, vec![req, missing]));
+    let r = build(&input(&t, &meta, vec![req, missing])).unwrap();
     // judged as `canopy check` judges: the failed run fails the first check, a pattern that
     // matches no column fails too
     assert_eq!(
@@ -181,7 +181,7 @@ fn recontact_probability_carries_the_exact_binomial_interval() {
             ),
         ],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     let p = &r.recontact[0];
     assert_eq!(
         (p.a.as_str(), p.b.as_str(), p.n, p.recontacts),
@@ -208,7 +208,7 @@ fn recontact_probability_carries_the_exact_binomial_interval() {
             vec![2.0; 2000],
         )],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     assert!(
         r.recontact[0]
             .statement
@@ -250,7 +250,7 @@ fn touchdown_ellipses_of_a_known_covariance() {
             ),
         ],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     let td = &r.touchdown[0];
     let e3 = td.ellipses_m.iter().find(|e| e.label == "3-sigma").unwrap();
     let k = (2.0f64 / 3.0).sqrt();
@@ -295,7 +295,7 @@ fn sensitivity_ranks_the_driving_input_first() {
             f64col("line.riser.peak_n", "N", out),
         ],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     let s = r
         .sensitivity
         .iter()
@@ -322,7 +322,7 @@ fn convergence_shows_when_a_percentile_cannot_yet_be_bounded() {
             (0..2000).map(|i| i as f64).collect(),
         )],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     let p99 = r
         .convergence
         .iter()
@@ -447,7 +447,7 @@ fn a_pair_whose_second_member_never_lands_is_a_body_line_pair() {
             f64col("touchdown.lander.speed_mps", "m/s", vec![1.0; 4]),
         ],
     );
-    let r = build(&input(&t, &[], Vec::new()));
+    let r = build(&input(&t, &[], Vec::new())).unwrap();
     let kind = |b: &str| {
         r.recontact
             .iter()

@@ -191,90 +191,193 @@ pub fn read_table_columns(
     path: &Path,
     keep: &dyn Fn(&str) -> bool,
 ) -> Result<ReadTable, WriteError> {
-    use parquet::arrow::ProjectionMask;
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let fail = |message: String| WriteError {
-        path: path.to_path_buf(),
-        message,
-    };
-    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-    let builder =
-        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| fail(e.to_string()))?;
-    let metadata = builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        // the arrow writer's own schema entry is an encoding detail, not provenance
-        .map(|kv| {
-            kv.iter()
-                .filter(|k| k.key != "ARROW:schema")
-                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
-                .collect()
+    OpenFile::open(path)?.read_columns(keep)
+}
+
+/// The type of a column's values, as [`Values`] holds them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// 64-bit floats.
+    F64,
+    /// Unsigned integers.
+    U64,
+    /// Optional text.
+    Text,
+}
+
+/// A column's name, unit and type, known from a file's footer without decoding any value.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColumnInfo {
+    /// Column name.
+    pub name: String,
+    /// Unit (`1` for dimensionless, empty for text).
+    pub unit: String,
+    /// Value type.
+    pub kind: Kind,
+}
+
+/// A Parquet file whose footer (schema, row groups, key-value metadata) has been parsed once:
+/// a reader that fetches one column at a time, many times, pays for the footer once instead
+/// of once per column (a wide file's footer describes every column).
+#[derive(Clone)]
+pub struct OpenFile {
+    path: PathBuf,
+    meta: parquet::arrow::arrow_reader::ArrowReaderMetadata,
+}
+
+impl std::fmt::Debug for OpenFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OpenFile")
+            .field("path", &self.path)
+            .field("rows", &self.rows())
+            .finish()
+    }
+}
+
+impl OpenFile {
+    /// Opens a file and parses its footer.
+    pub fn open(path: &Path) -> Result<OpenFile, WriteError> {
+        use parquet::arrow::arrow_reader::{ArrowReaderMetadata, ArrowReaderOptions};
+        let file = std::fs::File::open(path).map_err(|e| fail(path, e.to_string()))?;
+        let meta = ArrowReaderMetadata::load(&file, ArrowReaderOptions::new())
+            .map_err(|e| fail(path, e.to_string()))?;
+        Ok(OpenFile {
+            path: path.to_path_buf(),
+            meta,
         })
-        .unwrap_or_default();
-    let kept: Vec<usize> = builder
-        .schema()
-        .fields()
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| keep(f.name()))
-        .map(|(i, _)| i)
-        .collect();
-    let mask = ProjectionMask::roots(builder.parquet_schema(), kept.iter().copied());
-    let builder = builder.with_projection(mask);
-    let schema = builder.schema().clone();
-    let mut columns: Vec<TypedColumn> = kept
-        .iter()
-        .map(|i| schema.field(*i))
-        .map(|f| TypedColumn {
-            name: f.name().clone(),
-            unit: f.metadata().get("unit").cloned().unwrap_or_default(),
-            values: match f.data_type() {
-                DataType::UInt64 => Values::U64(Vec::new()),
-                DataType::Utf8 => Values::Text(Vec::new()),
-                _ => Values::F64(Vec::new()),
-            },
-        })
-        .collect();
-    let reader = builder.build().map_err(|e| fail(e.to_string()))?;
-    for batch in reader {
-        let batch = batch.map_err(|e| fail(e.to_string()))?;
-        for (i, c) in columns.iter_mut().enumerate() {
-            let a = batch.column(i);
-            match &mut c.values {
-                Values::F64(v) => {
-                    let a = a
-                        .as_any()
-                        .downcast_ref::<Float64Array>()
-                        .ok_or_else(|| fail(format!("{}: not Float64", c.name)))?;
-                    v.extend(
-                        (0..a.len()).map(|j| if a.is_null(j) { f64::NAN } else { a.value(j) }),
-                    );
-                }
-                Values::U64(v) => {
-                    let a = a
-                        .as_any()
-                        .downcast_ref::<UInt64Array>()
-                        .ok_or_else(|| fail(format!("{}: not UInt64", c.name)))?;
-                    v.extend(a.values().iter().copied());
-                }
-                Values::Text(v) => {
-                    let a = a
-                        .as_any()
-                        .downcast_ref::<StringArray>()
-                        .ok_or_else(|| fail(format!("{}: not Utf8", c.name)))?;
-                    v.extend((0..a.len()).map(|j| {
-                        if a.is_null(j) {
-                            None
-                        } else {
-                            Some(a.value(j).to_string())
-                        }
-                    }));
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Rows in the file (every row group).
+    pub fn rows(&self) -> usize {
+        self.meta.metadata().file_metadata().num_rows().max(0) as usize
+    }
+
+    /// Key-value provenance metadata.
+    pub fn metadata(&self) -> Vec<(String, String)> {
+        self.meta
+            .metadata()
+            .file_metadata()
+            .key_value_metadata()
+            // the arrow writer's own schema entry is an encoding detail, not provenance
+            .map(|kv| {
+                kv.iter()
+                    .filter(|k| k.key != "ARROW:schema")
+                    .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    /// Every column's name, unit and type, in file order.
+    pub fn columns(&self) -> Vec<ColumnInfo> {
+        self.meta
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| ColumnInfo {
+                name: f.name().clone(),
+                unit: f.metadata().get("unit").cloned().unwrap_or_default(),
+                kind: kind_of(f.data_type()),
+            })
+            .collect()
+    }
+
+    /// Reads only the columns whose names `keep` accepts, in file order (see
+    /// [`read_table_columns`]).
+    pub fn read_columns(&self, keep: &dyn Fn(&str) -> bool) -> Result<ReadTable, WriteError> {
+        use parquet::arrow::ProjectionMask;
+        use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+        let fail = |message: String| fail(&self.path, message);
+        let file = std::fs::File::open(&self.path).map_err(|e| fail(e.to_string()))?;
+        let builder = ParquetRecordBatchReaderBuilder::new_with_metadata(file, self.meta.clone());
+        let kept: Vec<usize> = builder
+            .schema()
+            .fields()
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| keep(f.name()))
+            .map(|(i, _)| i)
+            .collect();
+        let mask = ProjectionMask::roots(builder.parquet_schema(), kept.iter().copied());
+        let builder = builder.with_projection(mask);
+        let schema = builder.schema().clone();
+        let mut columns: Vec<TypedColumn> = kept
+            .iter()
+            .map(|i| schema.field(*i))
+            .map(|f| TypedColumn {
+                name: f.name().clone(),
+                unit: f.metadata().get("unit").cloned().unwrap_or_default(),
+                values: match kind_of(f.data_type()) {
+                    Kind::U64 => Values::U64(Vec::new()),
+                    Kind::Text => Values::Text(Vec::new()),
+                    Kind::F64 => Values::F64(Vec::new()),
+                },
+            })
+            .collect();
+        let reader = builder.build().map_err(|e| fail(e.to_string()))?;
+        for batch in reader {
+            let batch = batch.map_err(|e| fail(e.to_string()))?;
+            for (i, c) in columns.iter_mut().enumerate() {
+                let a = batch.column(i);
+                match &mut c.values {
+                    Values::F64(v) => {
+                        let a = a
+                            .as_any()
+                            .downcast_ref::<Float64Array>()
+                            .ok_or_else(|| fail(format!("{}: not Float64", c.name)))?;
+                        v.extend(
+                            (0..a.len()).map(|j| if a.is_null(j) { f64::NAN } else { a.value(j) }),
+                        );
+                    }
+                    Values::U64(v) => {
+                        let a = a
+                            .as_any()
+                            .downcast_ref::<UInt64Array>()
+                            .ok_or_else(|| fail(format!("{}: not UInt64", c.name)))?;
+                        v.extend(a.values().iter().copied());
+                    }
+                    Values::Text(v) => {
+                        let a = a
+                            .as_any()
+                            .downcast_ref::<StringArray>()
+                            .ok_or_else(|| fail(format!("{}: not Utf8", c.name)))?;
+                        v.extend((0..a.len()).map(|j| {
+                            if a.is_null(j) {
+                                None
+                            } else {
+                                Some(a.value(j).to_string())
+                            }
+                        }));
+                    }
                 }
             }
         }
+        Ok(ReadTable {
+            columns,
+            metadata: self.metadata(),
+        })
     }
-    Ok(ReadTable { columns, metadata })
+}
+
+/// How a Parquet column's Arrow type is held (anything not integer or text is read as floats).
+fn kind_of(t: &DataType) -> Kind {
+    match t {
+        DataType::UInt64 => Kind::U64,
+        DataType::Utf8 => Kind::Text,
+        _ => Kind::F64,
+    }
+}
+
+fn fail(path: &Path, message: String) -> WriteError {
+    WriteError {
+        path: path.to_path_buf(),
+        message,
+    }
 }
 
 #[cfg(test)]

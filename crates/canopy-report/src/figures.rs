@@ -1,6 +1,6 @@
 //! The report's figures, each written as PNG and SVG under `figures/`.
 
-use crate::analyse::{Table, ellipse_levels, primary_body};
+use crate::analyse::{Limits, Table, ellipse_levels, primary_body};
 use crate::model::{Figure, Report};
 use crate::{Input, ReportError};
 use canopy_plot::{Chart, Label, Series, Style, write_chart};
@@ -104,9 +104,16 @@ fn max_count(values: &[f64]) -> f64 {
 /// A recontact pair gets figures when some run brought it closer than this, m.
 pub(crate) const FIGURE_CLEARANCE_M: f64 = 50.0;
 
-/// Draws every figure into `dir` and lists them in `report.figures`.
-pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(), ReportError> {
-    let t = Table::new(input);
+/// Draws every figure into `dir` and lists them in `report.figures`, from the rows `keep`
+/// selects (all if None). The columns are fetched again, one figure's at a time: the
+/// statistics kept none of them.
+pub(crate) fn draw(
+    report: &mut Report,
+    input: &Input,
+    keep: Option<Vec<bool>>,
+    dir: &Path,
+) -> Result<(), ReportError> {
+    let t = Table::new(input, keep, Limits::default());
     let mut w = Writer {
         dir,
         figures: Vec::new(),
@@ -542,5 +549,5 @@ pub(crate) fn draw(report: &mut Report, input: &Input, dir: &Path) -> Result<(),
         )?;
     }
     report.figures = w.figures;
-    Ok(())
+    t.finish()
 }

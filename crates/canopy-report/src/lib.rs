@@ -11,10 +11,11 @@ mod analyse;
 mod figures;
 pub mod model;
 mod render;
+mod source;
 
 pub use model::Report;
+pub use source::Source;
 
-use canopy_parquet::TypedColumn;
 use canopy_summary::{ReportSettings, Requirement};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -33,13 +34,17 @@ pub enum ReportError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] canopy_plot::PlotError),
+    /// A column could not be read from the campaign's part files (the message names the file).
+    #[error(transparent)]
+    Read(#[from] canopy_summary::SummaryError),
 }
 
 /// What a report is made from.
 #[derive(Clone, Debug)]
 pub struct Input<'a> {
-    /// The summary table (any subset of a campaign's runs).
-    pub table: &'a [TypedColumn],
+    /// The summary table (any subset of a campaign's runs): in memory, or a campaign's part
+    /// files read a column at a time.
+    pub table: Source<'a>,
     /// The campaign's provenance metadata (Parquet key-value pairs).
     pub metadata: &'a [(String, String)],
     /// Part files the table came from.
@@ -67,8 +72,8 @@ pub struct Input<'a> {
 }
 
 /// Computes the report's statistics (no figures yet).
-pub fn build(input: &Input) -> Report {
-    analyse::build(input)
+pub fn build(input: &Input) -> Result<Report, ReportError> {
+    analyse::build(input, analyse::Limits::default())
 }
 
 /// Builds the report and writes every file of it into `dir` (created if missing). Callers that
@@ -80,20 +85,13 @@ pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     };
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
-    let mut report = build(input);
+    let mut report = build(input)?;
     // a subset campaign's figures are of level 0, as its statistics are
-    let level0 = input
-        .subset
-        .as_ref()
-        .and_then(|_| analyse::level_zero(input.table));
-    let drawn = match &level0 {
-        Some(rows) => Input {
-            table: rows,
-            ..input.clone()
-        },
-        None => input.clone(),
+    let level0 = match &input.subset {
+        Some(_) => analyse::level_zero(input)?,
+        None => None,
     };
-    figures::draw(&mut report, &drawn, &figures)?;
+    figures::draw(&mut report, input, level0, &figures)?;
     let doc = render::document(&report);
     let html = render::html(&doc, &figures).map_err(|e| io(&figures, e))?;
     let files = [

@@ -159,6 +159,28 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
             .collect(),
         _ => Vec::new(),
     };
+    let names: Vec<&str> = table.iter().map(|c| c.name.as_str()).collect();
+    evaluate_columns(reqs, &names, &ids, &failed, |name| {
+        let c = table.iter().find(|c| c.name == name)?;
+        match &c.values {
+            Values::F64(v) => Some((c.unit.clone(), v.as_slice())),
+            _ => None,
+        }
+    })
+}
+
+/// [`evaluate`] for a reader that fetches columns one at a time: `names` are every column
+/// (of any type), `ids` the run ids in row order (empty if the table has none), `failed` the
+/// failed runs' ids, and `column` gives a float column's unit and values by name (None for a
+/// column of another type, which matches a pattern but is not judged). Only one matched
+/// column is held at a time, so a 10^6-run table is judged without being held whole.
+pub fn evaluate_columns<C: AsRef<[f64]>>(
+    reqs: &[Requirement],
+    names: &[&str],
+    ids: &[u64],
+    failed: &[u64],
+    mut column: impl FnMut(&str) -> Option<(String, C)>,
+) -> Vec<Verdict> {
     let verdict = |what: String,
                    column: &str,
                    unit: &str,
@@ -196,9 +218,10 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
         failed.first().copied(),
     )];
     for r in reqs {
-        let cols: Vec<&TypedColumn> = table
+        let cols: Vec<&str> = names
             .iter()
-            .filter(|c| matches(&r.column, &c.name))
+            .copied()
+            .filter(|n| matches(&r.column, n))
             .collect();
         if cols.is_empty() {
             let bound = r.max.or(r.min).unwrap_or(f64::NAN);
@@ -215,11 +238,14 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
             ));
             continue;
         }
-        for c in cols {
-            let Values::F64(v) = &c.values else { continue };
+        for name in cols {
+            let Some((unit, v)) = column(name) else {
+                continue;
+            };
             let present: Vec<(f64, u64)> = v
+                .as_ref()
                 .iter()
-                .zip(&ids)
+                .zip(ids)
                 .filter(|(x, _)| x.is_finite())
                 .map(|(x, id)| (*x, *id))
                 .collect();
@@ -227,9 +253,9 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
                 let Some(b) = bound else { continue };
                 if present.is_empty() {
                     out.push(verdict(
-                        format!("{}: no values", c.name),
-                        &c.name,
-                        &c.unit,
+                        format!("{}: no values", name),
+                        name,
+                        &unit,
                         "none".into(),
                         f64::NAN,
                         is_max,
@@ -269,12 +295,12 @@ pub fn evaluate(reqs: &[Requirement], table: &[TypedColumn]) -> Vec<Verdict> {
                 out.push(verdict(
                     format!(
                         "{} {words} {stat:.6} {} {op} {b} over {} runs",
-                        c.name,
-                        c.unit,
+                        name,
+                        unit,
                         present.len()
                     ),
-                    &c.name,
-                    &c.unit,
+                    name,
+                    &unit,
                     label,
                     stat,
                     is_max,

@@ -1,17 +1,20 @@
 //! From a campaign table to a [`Report`]: only ok runs with finite values enter a statistic.
 
-use crate::Input;
 use crate::model::*;
-use canopy_parquet::Values;
+use crate::{Input, ReportError};
 use canopy_stats as st;
-use canopy_summary::check::evaluate;
+use canopy_summary::check::evaluate_columns;
 
 mod outcomes;
 mod sensitivity;
 mod subset;
+mod table;
+#[cfg(test)]
+mod tests;
 mod touchdown;
 
 pub(crate) use subset::level_zero;
+pub(crate) use table::{Limits, Table};
 
 pub(crate) use outcomes::pct;
 use outcomes::{deploys, loads, recontact};
@@ -21,143 +24,6 @@ pub(crate) use touchdown::{ellipse_levels, primary_body};
 
 /// Worst runs listed per quantity.
 const WORST: usize = 5;
-
-/// Column access over the ok runs.
-pub(crate) struct Table<'a> {
-    input: &'a Input<'a>,
-    /// Run ids, all rows.
-    pub ids: Vec<u64>,
-    /// Whether each row is an ok run.
-    pub ok: Vec<bool>,
-}
-
-impl<'a> Table<'a> {
-    pub fn new(input: &'a Input<'a>) -> Self {
-        let n = input.table.first().map_or(0, |c| match &c.values {
-            Values::F64(v) => v.len(),
-            Values::U64(v) => v.len(),
-            Values::Text(v) => v.len(),
-        });
-        let ids = match input
-            .table
-            .iter()
-            .find(|c| c.name == "run_id")
-            .map(|c| &c.values)
-        {
-            Some(Values::U64(v)) => v.clone(),
-            _ => (0..n as u64).collect(),
-        };
-        let ok = match input
-            .table
-            .iter()
-            .find(|c| c.name == "status")
-            .map(|c| &c.values)
-        {
-            Some(Values::Text(v)) => v.iter().map(|s| s.as_deref() == Some("ok")).collect(),
-            _ => vec![true; n],
-        };
-        Table { input, ids, ok }
-    }
-
-    /// Float column by name.
-    pub fn col(&self, name: &str) -> Option<&'a [f64]> {
-        match self
-            .input
-            .table
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| &c.values)
-        {
-            Some(Values::F64(v)) => Some(v),
-            _ => None,
-        }
-    }
-
-    /// Unit of a column.
-    pub fn unit(&self, name: &str) -> String {
-        self.input
-            .table
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| c.unit.clone())
-            .unwrap_or_default()
-    }
-
-    /// Column names.
-    pub fn names(&self) -> impl Iterator<Item = &'a str> {
-        self.input.table.iter().map(|c| c.name.as_str())
-    }
-
-    /// (run id, value) over ok runs with a finite value.
-    pub fn values(&self, name: &str) -> Vec<(u64, f64)> {
-        let Some(v) = self.col(name) else {
-            return Vec::new();
-        };
-        v.iter()
-            .enumerate()
-            .filter(|(i, x)| self.ok[*i] && x.is_finite())
-            .map(|(i, x)| (self.ids[i], *x))
-            .collect()
-    }
-
-    /// Finite values over ok runs.
-    pub fn finite(&self, name: &str) -> Vec<f64> {
-        self.values(name).into_iter().map(|(_, v)| v).collect()
-    }
-
-    /// Row-aligned pairs of two columns over ok runs where both are finite.
-    pub fn pairs(&self, a: &str, b: &str) -> Vec<(u64, f64, f64)> {
-        let (Some(x), Some(y)) = (self.col(a), self.col(b)) else {
-            return Vec::new();
-        };
-        (0..x.len())
-            .filter(|&i| self.ok[i] && x[i].is_finite() && y[i].is_finite())
-            .map(|i| (self.ids[i], x[i], y[i]))
-            .collect()
-    }
-
-    /// Replay command for a run.
-    pub fn replay(&self, run: u64) -> String {
-        format!(
-            "{} replay {} --run {run}",
-            self.input.command,
-            shell_word(&self.input.campaign_dir)
-        )
-    }
-
-    /// The `k` runs with the largest (or smallest) values.
-    pub fn extremes(&self, v: &[(u64, f64)], largest: bool, k: usize) -> Vec<RunValue> {
-        let mut s = v.to_vec();
-        s.sort_by(|a, b| {
-            if largest {
-                b.1.total_cmp(&a.1)
-            } else {
-                a.1.total_cmp(&b.1)
-            }
-            .then(a.0.cmp(&b.0))
-        });
-        s.into_iter()
-            .take(k)
-            .map(|(run_id, value)| RunValue {
-                run_id,
-                value,
-                replay: self.replay(run_id),
-            })
-            .collect()
-    }
-}
-
-/// Quotes a path for a shell command line when it needs it.
-fn shell_word(s: &str) -> String {
-    if !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,".contains(c))
-    {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
-}
 
 /// Names between a prefix and a suffix of the columns: `line.` + NAME + `.peak_n`.
 pub(crate) fn names_between(t: &Table, prefix: &str, suffix: &str) -> Vec<String> {
@@ -174,45 +40,56 @@ fn stats(v: &[f64]) -> Stats {
     st::Summary::of(v)
 }
 
-pub(crate) fn build(input: &Input) -> Report {
+pub(crate) fn build(input: &Input, limits: Limits) -> Result<Report, ReportError> {
     // a subset campaign: the ordinary statistics over level 0 alone, the section over all rows
     if let Some(e) = &input.subset {
-        let section = subset::section(input, e);
-        let level0 = subset::level_zero(input.table);
-        let mut report = match &level0 {
-            Some(rows) => build_plain(&Input {
-                table: rows,
+        let all = Table::new(input, None, limits);
+        let section = subset::section(&all, e);
+        all.finish()?;
+        drop(all);
+        let level0 = level_zero(input)?;
+        let mut report = build_plain(
+            &Input {
                 subset: None,
                 ..input.clone()
-            }),
-            None => build_plain(&Input {
-                subset: None,
-                ..input.clone()
-            }),
-        };
+            },
+            level0,
+            limits,
+        )?;
         report.header.notes.push(format!(
             "subset simulation: the statistics, figures and requirement checks below are over level 0 ({} runs drawn from the input distribution); the other {} runs are conditional samples, used for the estimate only",
             section.level0_runs,
             section.estimate.runs.saturating_sub(section.level0_runs)
         ));
         report.subset = Some(section);
-        return report;
+        return Ok(report);
     }
-    build_plain(input)
+    build_plain(input, None, limits)
 }
 
-fn build_plain(input: &Input) -> Report {
-    let t = Table::new(input);
-    let header = header(input, &t);
-    let failed_runs = failed_runs(input, &t);
-    let requirements = requirements(input);
-    let recontact = recontact(&t);
-    let loads = loads(&t, &requirements);
-    let deploys = deploys(input, &t);
-    let touchdown = touchdown(input, &t);
-    let sensitivity = sensitivity(&t);
-    let convergence = convergence(&t);
-    Report {
+/// The statistics over the rows `keep` selects (all if None). Each analysis asks the table for
+/// its columns one or two at a time, so the table never holds more than a few.
+fn build_plain(
+    input: &Input,
+    keep: Option<Vec<bool>>,
+    limits: Limits,
+) -> Result<Report, ReportError> {
+    statistics(input, &Table::new(input, keep, limits))
+}
+
+/// Every statistic of the report over `t`'s rows.
+fn statistics(input: &Input, t: &Table) -> Result<Report, ReportError> {
+    let header = header(input, t);
+    let failed_runs = failed_runs(t);
+    let requirements = requirements(input, t);
+    let recontact = recontact(t);
+    let loads = loads(t, &requirements);
+    let deploys = deploys(input, t);
+    let touchdown = touchdown(input, t);
+    let sensitivity = sensitivity(t);
+    let convergence = convergence(t);
+    t.finish()?;
+    Ok(Report {
         header,
         failed_runs,
         requirements,
@@ -224,7 +101,7 @@ fn build_plain(input: &Input) -> Report {
         convergence,
         figures: Vec::new(),
         subset: None,
-    }
+    })
 }
 
 fn header(input: &Input, t: &Table) -> Header {
@@ -270,36 +147,35 @@ fn header(input: &Input, t: &Table) -> Header {
     }
 }
 
-fn failed_runs(input: &Input, t: &Table) -> Vec<FailedRun> {
-    let errors: Vec<Option<String>> = match input
-        .table
-        .iter()
-        .find(|c| c.name == "error")
-        .map(|c| &c.values)
-    {
-        Some(Values::Text(v)) => v.clone(),
-        _ => vec![None; t.ids.len()],
-    };
-    (0..t.ids.len())
-        .filter(|&i| !t.ok[i])
-        .map(|i| FailedRun {
-            run_id: t.ids[i],
-            reason: errors
-                .get(i)
-                .cloned()
-                .flatten()
-                .unwrap_or_else(|| "(no reason recorded)".into()),
-            replay: t.replay(t.ids[i]),
+fn failed_runs(t: &Table) -> Vec<FailedRun> {
+    t.failures()
+        .into_iter()
+        .map(|(run_id, reason)| FailedRun {
+            run_id,
+            reason: reason.unwrap_or_else(|| "(no reason recorded)".into()),
+            replay: t.replay(run_id),
         })
         .collect()
 }
 
 /// The scenario's requirements, judged exactly as `canopy check` judges them (the failed-runs
 /// check first, a pattern matching no column failing); none when the scenario states none.
-pub(crate) fn requirements(input: &Input) -> Vec<RequirementResult> {
+/// Each matched column is fetched when its turn comes, not the whole table at once.
+pub(crate) fn requirements(input: &Input, t: &Table) -> Vec<RequirementResult> {
     if input.requirements.is_empty() {
-        Vec::new()
-    } else {
-        evaluate(&input.requirements, input.table)
+        return Vec::new();
     }
+    // as `canopy check` reads them: the ids the table records (none if it has no run ids),
+    // the failed runs among them
+    let ids: &[u64] = if t.has_ids { &t.ids } else { &[] };
+    let failed: Vec<u64> = ids
+        .iter()
+        .zip(&t.ok)
+        .filter(|(_, ok)| !**ok)
+        .map(|(id, _)| *id)
+        .collect();
+    let names: Vec<&str> = t.names().collect();
+    evaluate_columns(&input.requirements, &names, ids, &failed, |name| {
+        t.col(name).map(|c| (t.unit(name), c))
+    })
 }

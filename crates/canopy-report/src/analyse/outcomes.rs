@@ -54,10 +54,7 @@ pub(super) fn recontact(t: &Table) -> Vec<PairReport> {
             b: b.into(),
             // `canopy report` does not read the kind text (memory); every body has touchdown
             // columns and no line does, which tells the kind as well
-            kind: if t
-                .col(&canopy_summary::columns::touchdown(b, "speed_mps"))
-                .is_some()
-            {
+            kind: if t.has(&canopy_summary::columns::touchdown(b, "speed_mps")) {
                 "body-body"
             } else {
                 "body-line"

@@ -25,7 +25,7 @@ pub(crate) fn sensitivity_outputs(t: &Table) -> Vec<String> {
             out.push(format!("touchdown.{b}.{s}"));
         }
     }
-    out.retain(|c| t.col(c).is_some());
+    out.retain(|c| t.has(c));
     out
 }
 
@@ -37,10 +37,13 @@ struct Ranked {
     present: Vec<bool>,
     /// Ranks of the present values, in row order.
     ranks: Vec<f64>,
+    /// Counted in the table's gauge while alive.
+    _held: super::table::Held,
 }
 
 impl Ranked {
-    fn new(v: &[f64], ok: &[bool]) -> Ranked {
+    fn new(v: &[f64], t: &Table) -> Ranked {
+        let ok = &t.ok;
         let present: Vec<bool> = v
             .iter()
             .zip(ok)
@@ -56,18 +59,23 @@ impl Ranked {
         Ranked {
             present,
             ranks: st::ranks(&finite),
+            _held: t.hold(),
         }
     }
 }
 
 /// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
-/// the same runs (the usual case), else ranks recomputed over the runs where both are.
-fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yv: &[f64], ok: &[bool]) -> (f64, usize) {
+/// the same runs (the usual case), else ranks recomputed over the runs where both are (the raw
+/// columns fetched only then).
+fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yname: &str, t: &Table) -> (f64, usize) {
     if x.present == y.present {
         return (st::pearson(&x.ranks, &y.ranks), x.ranks.len());
     }
+    let Some(yv) = t.col(yname) else {
+        return (f64::NAN, 0);
+    };
     let (a, b): (Vec<f64>, Vec<f64>) = (0..xv.len())
-        .filter(|&i| ok[i])
+        .filter(|&i| t.ok[i])
         .map(|i| (xv[i], yv[i]))
         .unzip();
     let n = a
@@ -78,30 +86,41 @@ fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yv: &[f64], ok: &[bool])
     (st::spearman(&a, &b), n)
 }
 
-/// Spearman's rho of every dispersed input with each output. The outputs are ranked once and
-/// held (a few); the inputs (70 in the MSL dispersions) are ranked one at a time and dropped,
-/// so at most one input's ranks are alive: memory is (outputs + 1) ranked columns, not
-/// (inputs + outputs).
+/// Spearman's rho of every dispersed input with each output. The outputs are ranked a block at
+/// a time (as many as [`Limits::ranked_bytes`] allows: all of them below ~10^5 runs) and held;
+/// for each block the inputs (81 in the MSL dispersions) are read and ranked one at a time and
+/// dropped. Memory is (block + 1) ranked columns, not (inputs + outputs); a 10^6-run campaign
+/// pays for it by reading and ranking its inputs once per block. Every (input, output) pair is
+/// computed exactly as if all were held.
 pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
-    let outputs: Vec<(String, &[f64], Ranked)> = sensitivity_outputs(t)
-        .into_iter()
-        .filter_map(|o| {
-            let y = t.col(&o)?;
-            let ry = Ranked::new(y, &t.ok);
-            Some((o, y, ry))
-        })
+    let outputs = sensitivity_outputs(t);
+    let inputs: Vec<String> = t
+        .names()
+        .filter(|n| n.starts_with("in.") && t.has(n))
+        .map(str::to_string)
         .collect();
+    let ok_rows = t.ok.iter().filter(|o| **o).count();
+    let per_output = ok_rows * (std::mem::size_of::<f64>() + std::mem::size_of::<bool>());
+    let block = (t.limits.ranked_bytes / per_output.max(1)).clamp(1, outputs.len().max(1));
     let mut n = vec![0usize; outputs.len()];
     let mut rankings: Vec<Vec<(String, f64)>> = vec![Vec::new(); outputs.len()];
-    for name in t.names().filter(|n| n.starts_with("in.")) {
-        let Some(x) = t.col(name) else { continue };
-        let rx = Ranked::new(x, &t.ok);
-        for (k, (_, y, ry)) in outputs.iter().enumerate() {
-            let (rho, m) = rank_correlation(&rx, ry, x, y, &t.ok);
-            n[k] = n[k].max(m);
-            // an input that did not vary (or three runs) has no correlation to rank
-            if rho.is_finite() && m >= 3 {
-                rankings[k].push((name.to_string(), rho));
+    for (b, names) in outputs.chunks(block).enumerate() {
+        let ranked: Vec<Option<Ranked>> = names
+            .iter()
+            .map(|o| t.col(o).map(|y| Ranked::new(&y, t)))
+            .collect();
+        for name in &inputs {
+            let Some(x) = t.col(name) else { continue };
+            let rx = Ranked::new(&x, t);
+            for (j, ry) in ranked.iter().enumerate() {
+                let Some(ry) = ry else { continue };
+                let k = b * block + j;
+                let (rho, m) = rank_correlation(&rx, ry, &x, &outputs[k], t);
+                n[k] = n[k].max(m);
+                // an input that did not vary (or three runs) has no correlation to rank
+                if rho.is_finite() && m >= 3 {
+                    rankings[k].push((name.clone(), rho));
+                }
             }
         }
     }
@@ -109,7 +128,7 @@ pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
         .into_iter()
         .zip(rankings)
         .zip(n)
-        .filter_map(|(((output, _, _), mut ranking), n)| {
+        .filter_map(|((output, mut ranking), n)| {
             if ranking.is_empty() {
                 return None;
             }

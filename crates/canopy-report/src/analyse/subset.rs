@@ -2,28 +2,24 @@
 //! the level-0 rows that the ordinary statistics use.
 
 use super::Table;
-use crate::Input;
 use crate::model::{SubsetEstimate, SubsetSection};
-use canopy_parquet::{TypedColumn, Values};
+use crate::{Input, ReportError};
+use canopy_parquet::Values;
 use canopy_summary::columns as col;
 
-/// The level-0 rows of a subset table (see [`canopy_summary::parts::subset_level_zero`]).
-pub(crate) fn level_zero(table: &[TypedColumn]) -> Option<Vec<TypedColumn>> {
-    canopy_summary::parts::subset_level_zero(table)
+/// Which rows are level 0 of a subset table (see [`canopy_summary::parts::subset_level_zero`]):
+/// None for a table without levels, which is used whole.
+pub(crate) fn level_zero(input: &Input) -> Result<Option<Vec<bool>>, ReportError> {
+    Ok(match input.table.read(col::SUBSET_LEVEL)? {
+        Some(Values::U64(levels)) => Some(levels.iter().map(|l| *l == 0).collect()),
+        _ => None,
+    })
 }
 
 /// The subset section, from the whole table (every level) and the manifest's estimate.
-pub(crate) fn section(input: &Input, e: &SubsetEstimate) -> SubsetSection {
-    let t = Table::new(input);
-    let get = |name: &str| {
-        input
-            .table
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| &c.values)
-    };
-    let (Some(Values::F64(resp)), Some(Values::U64(level))) =
-        (get(col::SUBSET_RESPONSE), get(col::SUBSET_LEVEL))
+pub(crate) fn section(t: &Table, e: &SubsetEstimate) -> SubsetSection {
+    let (Some(resp), Some(Values::U64(level))) =
+        (t.col(col::SUBSET_RESPONSE), t.read(col::SUBSET_LEVEL))
     else {
         return SubsetSection {
             estimate: e.clone(),
