@@ -97,16 +97,21 @@ pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     let files = [
         ("index.html", html),
         ("summary.md", render::markdown(&doc)),
-        (
-            "report.json",
-            serde_json::to_string_pretty(&report)
-                .map_err(|e| io(&dir.join("report.json"), std::io::Error::other(e)))?
-                + "\n",
-        ),
     ];
     for (name, text) in files {
         let p = dir.join(name);
         std::fs::write(&p, text).map_err(|e| io(&p, e))?;
     }
+    // streamed to the file: a 10^6-run report.json is ~170 MB (every run outside an envelope
+    // is listed), which need not be held as one string as well
+    let p = dir.join("report.json");
+    let json = || -> std::io::Result<()> {
+        use std::io::Write;
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
+        serde_json::to_writer_pretty(&mut f, &report).map_err(std::io::Error::other)?;
+        f.write_all(b"\n")?;
+        f.flush()
+    };
+    json().map_err(|e| io(&p, e))?;
     Ok(report)
 }

@@ -106,6 +106,45 @@ pub struct RunValue {
     pub replay: String,
 }
 
+/// Runs singled out in numbers, held as (run id, value) pairs and the replay command they
+/// share: an envelope may list most of a 10^6-run campaign (985 000 runs of the synthesised
+/// MSL one), where a replay string a run would be the largest thing the report holds.
+/// Serialized exactly as a list of [`RunValue`].
+#[derive(Clone, Debug, Default)]
+pub struct Runs {
+    /// (run id, value), in listed order.
+    pub runs: Vec<(u64, f64)>,
+    /// The replay command up to the run id (`canopy replay DIR --run `).
+    pub replay_prefix: String,
+}
+
+impl Runs {
+    /// Runs listed.
+    pub fn len(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// Whether none is listed.
+    pub fn is_empty(&self) -> bool {
+        self.runs.is_empty()
+    }
+
+    /// Each run with its replay command, in listed order.
+    pub fn iter(&self) -> impl Iterator<Item = RunValue> + '_ {
+        self.runs.iter().map(|&(run_id, value)| RunValue {
+            run_id,
+            value,
+            replay: format!("{}{run_id}", self.replay_prefix),
+        })
+    }
+}
+
+impl Serialize for Runs {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
 /// A column's statistics.
 pub type Stats = Summary;
 
@@ -193,7 +232,7 @@ pub struct EnvelopeReport {
     /// Runs inside.
     pub inside: u64,
     /// Runs outside, with their Mach as value.
-    pub outside: Vec<RunValue>,
+    pub outside: Runs,
     /// One-sided 95 % upper bound on the probability of deploying outside.
     pub outside_upper95: f64,
 }

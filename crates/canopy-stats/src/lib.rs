@@ -395,17 +395,20 @@ pub fn mahalanobis2(z: [f64; 2], center: [f64; 2], cov: [[f64; 2]; 2]) -> f64 {
 
 /// Ranks 1..=n of `v`, ties sharing their average rank.
 pub fn ranks(v: &[f64]) -> Vec<f64> {
-    let mut idx: Vec<usize> = (0..v.len()).collect();
-    idx.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+    // (value, index) pairs sorted in place: several times faster at 10^6 values than sorting
+    // indices that look their values up (each lookup a cache miss); the index breaks ties, so
+    // the order, and every rank, is that of a stable sort of the indices by value
+    let mut s: Vec<(f64, usize)> = v.iter().copied().zip(0..).collect();
+    s.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut r = vec![0.0; v.len()];
     let mut i = 0;
-    while i < idx.len() {
+    while i < s.len() {
         let mut j = i;
-        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+        while j + 1 < s.len() && s[j + 1].0 == s[i].0 {
             j += 1;
         }
         let avg = (i + j) as f64 / 2.0 + 1.0;
-        for &k in &idx[i..=j] {
+        for &(_, k) in &s[i..=j] {
             r[k] = avg;
         }
         i = j + 1;
@@ -517,5 +520,21 @@ mod tests {
         }
         // Gamma(1/2) = sqrt(pi)
         assert!((ln_gamma(0.5) - 0.5 * PI.ln()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn ranks_share_the_average_of_ties() {
+        // each rank by its definition: 1 + (values below) + (other values equal) / 2
+        let v = [3.0, 1.0, 3.0, 2.0, -0.0, 0.0, 3.0, 1.0, -7.5, 2.0];
+        let expected: Vec<f64> = v
+            .iter()
+            .map(|x| {
+                let below = v.iter().filter(|y| *y < x).count() as f64;
+                let equal = v.iter().filter(|y| *y == x).count() as f64;
+                1.0 + below + (equal - 1.0) / 2.0
+            })
+            .collect();
+        assert_eq!(ranks(&v), expected);
+        assert_eq!(ranks(&[]), Vec::<f64>::new());
     }
 }

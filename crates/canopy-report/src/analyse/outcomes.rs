@@ -151,14 +151,10 @@ pub(super) fn deploys(input: &Input, t: &Table) -> Vec<DeployReport> {
                         } else {
                             f64::NAN
                         },
-                        outside: outside
-                            .iter()
-                            .map(|&(run_id, value)| RunValue {
-                                run_id,
-                                value,
-                                replay: t.replay(run_id),
-                            })
-                            .collect(),
+                        outside: Runs {
+                            runs: outside,
+                            replay_prefix: t.replay_prefix(),
+                        },
                     }
                 });
             DeployReport {

@@ -64,12 +64,50 @@ impl Ranked {
     }
 }
 
+/// Bytes a run of one held output's ranks: its presence flag and its doubled rank.
+pub(super) const RANKED_BYTES_PER_RUN: usize =
+    std::mem::size_of::<bool>() + std::mem::size_of::<u32>();
+
+/// An output's ranks held through a pass over every input, in half the space: ranks are
+/// multiples of 1/2 (ties share their average), so twice a rank is an integer, held exactly
+/// in a u32 (to 2^31 runs, far beyond a table that fits in memory) and given back bit for
+/// bit as the f64 rank.
+struct HeldRanks {
+    present: Vec<bool>,
+    doubled: Vec<u32>,
+    _held: super::table::Held,
+}
+
+impl HeldRanks {
+    fn new(r: Ranked) -> HeldRanks {
+        HeldRanks {
+            doubled: r.ranks.iter().map(|x| (2.0 * x) as u32).collect(),
+            present: r.present,
+            _held: r._held,
+        }
+    }
+
+    /// The f64 ranks, written into `buf` (reused across pairs).
+    fn ranks_into<'b>(&self, buf: &'b mut Vec<f64>) -> &'b [f64] {
+        buf.clear();
+        buf.extend(self.doubled.iter().map(|m| *m as f64 / 2.0));
+        buf
+    }
+}
+
 /// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
 /// the same runs (the usual case), else ranks recomputed over the runs where both are (the raw
-/// columns fetched only then).
-fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yname: &str, t: &Table) -> (f64, usize) {
+/// output fetched only then).
+fn rank_correlation(
+    x: &Ranked,
+    y: &HeldRanks,
+    buf: &mut Vec<f64>,
+    xv: &[f64],
+    yname: &str,
+    t: &Table,
+) -> (f64, usize) {
     if x.present == y.present {
-        return (st::pearson(&x.ranks, &y.ranks), x.ranks.len());
+        return (st::pearson(&x.ranks, y.ranks_into(buf)), x.ranks.len());
     }
     let Some(yv) = t.col(yname) else {
         return (f64::NAN, 0);
@@ -87,11 +125,11 @@ fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yname: &str, t: &Table) 
 }
 
 /// Spearman's rho of every dispersed input with each output. The outputs are ranked a block at
-/// a time (as many as [`Limits::ranked_bytes`] allows: all of them below ~10^5 runs) and held;
-/// for each block the inputs (81 in the MSL dispersions) are read and ranked one at a time and
-/// dropped. Memory is (block + 1) ranked columns, not (inputs + outputs); a 10^6-run campaign
-/// pays for it by reading and ranking its inputs once per block. Every (input, output) pair is
-/// computed exactly as if all were held.
+/// a time (as many as [`Limits::ranked_bytes`] allows: all 70 of MSL's up to ~2 x 10^5 runs)
+/// and held; for each block the inputs (81 in the MSL dispersions) are read and ranked one at
+/// a time and dropped. Memory is a block of held ranks and one input's, not (inputs + outputs)
+/// ranked columns; a 10^6-run campaign pays for it by reading and ranking its inputs once per
+/// block. Every (input, output) pair is computed exactly as if all were held.
 pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
     let outputs = sensitivity_outputs(t);
     let inputs: Vec<String> = t
@@ -100,22 +138,23 @@ pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
         .map(str::to_string)
         .collect();
     let ok_rows = t.ok.iter().filter(|o| **o).count();
-    let per_output = ok_rows * (std::mem::size_of::<f64>() + std::mem::size_of::<bool>());
+    let per_output = ok_rows * RANKED_BYTES_PER_RUN;
     let block = (t.limits.ranked_bytes / per_output.max(1)).clamp(1, outputs.len().max(1));
     let mut n = vec![0usize; outputs.len()];
     let mut rankings: Vec<Vec<(String, f64)>> = vec![Vec::new(); outputs.len()];
+    let mut buf = Vec::new();
     for (b, names) in outputs.chunks(block).enumerate() {
-        let ranked: Vec<Option<Ranked>> = names
+        let held: Vec<Option<HeldRanks>> = names
             .iter()
-            .map(|o| t.col(o).map(|y| Ranked::new(&y, t)))
+            .map(|o| t.col(o).map(|y| HeldRanks::new(Ranked::new(&y, t))))
             .collect();
         for name in &inputs {
             let Some(x) = t.col(name) else { continue };
             let rx = Ranked::new(&x, t);
-            for (j, ry) in ranked.iter().enumerate() {
+            for (j, ry) in held.iter().enumerate() {
                 let Some(ry) = ry else { continue };
                 let k = b * block + j;
-                let (rho, m) = rank_correlation(&rx, ry, &x, &outputs[k], t);
+                let (rho, m) = rank_correlation(&rx, ry, &mut buf, &x, &outputs[k], t);
                 n[k] = n[k].max(m);
                 // an input that did not vary (or three runs) has no correlation to rank
                 if rho.is_finite() && m >= 3 {

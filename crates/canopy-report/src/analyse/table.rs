@@ -24,7 +24,8 @@ impl Default for Limits {
     fn default() -> Self {
         Limits {
             cached_columns: 4,
-            // 7 ranked outputs of 10^6 runs; every output at once up to ~10^5 runs (MSL's 70)
+            // 13 held outputs of 10^6 runs (6 passes over MSL's 70), all 70 at once up to
+            // ~1.9 x 10^5 runs
             ranked_bytes: 64 << 20,
         }
     }
@@ -271,8 +272,13 @@ impl<'a> Table<'a> {
 
     /// Replay command for a run.
     pub fn replay(&self, run: u64) -> String {
+        format!("{}{run}", self.replay_prefix())
+    }
+
+    /// The replay command up to the run id.
+    pub fn replay_prefix(&self) -> String {
         format!(
-            "{} replay {} --run {run}",
+            "{} replay {} --run ",
             self.input.command,
             shell_word(&self.input.campaign_dir)
         )

@@ -252,7 +252,7 @@ fn analyses_hold_a_bounded_number_of_columns_and_blocks_change_no_number() {
     let ok = RUNS - RUNS.div_ceil(97);
     let limits = Limits {
         cached_columns: 3,
-        ranked_bytes: 2 * ok * (std::mem::size_of::<f64>() + std::mem::size_of::<bool>()),
+        ranked_bytes: 2 * ok * super::sensitivity::RANKED_BYTES_PER_RUN,
     };
     let t = Table::new(&input, None, limits);
     let blocked = statistics(&input, &t).unwrap();

@@ -245,7 +245,10 @@ pub(super) fn deployment(r: &Report, d: &mut Vec<Block>) {
                 .deploys
                 .iter()
                 .filter_map(|x| x.envelope.as_ref().map(|e| (x, e)))
-                .flat_map(|(x, e)| run_rows(&e.outside, &x.body, &num))
+                .flat_map(|(x, e)| {
+                    let listed: Vec<RunValue> = e.outside.iter().take(MAX_LISTED).collect();
+                    run_rows(&listed, &x.body, &num)
+                })
                 .collect();
             if !outside.is_empty() {
                 d.push(Block::Table(
