@@ -12,18 +12,28 @@ pub fn report(
     scenario: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
-    // the part files are opened (footers only) and each analysis reads the columns it needs
-    // when it needs them, so a 10^6-run campaign is never held whole; the report uses every
-    // number but not the per-pair `kind` text, the `end` reason or a subset row's coordinates
-    let table = canopy_summary::parts::CampaignColumns::open(dir, &|name| {
-        !((name.starts_with("recontact.")
-            && name.ends_with(&format!(".{}", canopy_summary::columns::RECONTACT_KIND)))
-            || name == canopy_summary::columns::END
-            || name.starts_with(canopy_summary::columns::NORMAL_PREFIX))
-    })
-    .map_err(|e| input(anyhow!(e)))?;
     let out = out.unwrap_or_else(|| dir.join("report"));
     guard_output(dir, &out)?;
+    // each kept column is copied once into a scratch file beside the output and the analyses
+    // read the columns they need when they need them, so a 10^6-run campaign is never held
+    // whole; the report uses every number but not the per-pair `kind` text, the `end` reason
+    // or a subset row's coordinates. The scratch directory goes when `table` is dropped.
+    let mut scratch = temp_sibling(&out).into_os_string();
+    scratch.push("-columns");
+    let scratch = PathBuf::from(scratch);
+    // made here, so that an output that cannot be written fails as one (exit 3)
+    std::fs::create_dir_all(&scratch).map_err(|e| output(anyhow!("{}: {e}", scratch.display())))?;
+    let table = canopy_summary::column_store::CampaignColumns::open(
+        dir,
+        &|name| {
+            !((name.starts_with("recontact.")
+                && name.ends_with(&format!(".{}", canopy_summary::columns::RECONTACT_KIND)))
+                || name == canopy_summary::columns::END
+                || name.starts_with(canopy_summary::columns::NORMAL_PREFIX))
+        },
+        &scratch,
+    )
+    .map_err(|e| input(anyhow!(e)))?;
     // the manifest is absent in a directory of shards not yet merged; only its date is used
     let manifest = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()

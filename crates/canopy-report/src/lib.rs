@@ -94,10 +94,7 @@ pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     figures::draw(&mut report, input, level0, &figures)?;
     let doc = render::document(&report);
     let html = render::html(&doc, &figures).map_err(|e| io(&figures, e))?;
-    let files = [
-        ("index.html", html),
-        ("summary.md", render::markdown(&doc)),
-    ];
+    let files = [("index.html", html), ("summary.md", render::markdown(&doc))];
     for (name, text) in files {
         let p = dir.join(name);
         std::fs::write(&p, text).map_err(|e| io(&p, e))?;

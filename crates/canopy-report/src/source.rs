@@ -3,7 +3,7 @@
 
 use crate::ReportError;
 use canopy_parquet::{ColumnInfo, Kind, TypedColumn, Values};
-use canopy_summary::parts::CampaignColumns;
+use canopy_summary::column_store::CampaignColumns;
 
 /// The summary table a report is made from.
 #[derive(Clone, Copy, Debug)]

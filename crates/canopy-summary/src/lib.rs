@@ -5,6 +5,7 @@
 //! - [`provenance`]: the key-value metadata every part file carries, which keys identify a
 //!   campaign, and how a difference is named (scenario file, table, dispersions, build);
 //! - [`parts`]: reading a campaign directory's part files as one table;
+//! - [`column_store`]: the same part files as columns read one at a time, in bounded memory;
 //! - [`check`]: requirements on the table and their verdicts, as `canopy check` judges them;
 //! - [`settings`]: what a scenario says its report draws besides the data;
 //! - [`condition`]: failure conditions (`line.*.peak_n > 222000`) and each row's response to
@@ -14,6 +15,7 @@
 //! thread pool.
 
 pub mod check;
+pub mod column_store;
 pub mod columns;
 pub mod condition;
 pub mod parts;

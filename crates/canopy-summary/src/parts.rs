@@ -4,7 +4,7 @@
 use crate::SummaryError;
 use crate::columns;
 use crate::provenance::{IDENTITY_KEYS, identity_changes, key, meta_value, run_range};
-use canopy_parquet::{ColumnInfo, Kind, OpenFile, ReadTable, TypedColumn, Values};
+use canopy_parquet::{OpenFile, ReadTable, TypedColumn, Values};
 use std::path::{Path, PathBuf};
 
 /// A complete part file, read.
@@ -55,33 +55,10 @@ pub fn read_parts(dir: &Path) -> Result<Vec<Part>, SummaryError> {
     read_parts_with(dir, &|_| true)
 }
 
-/// [`read_parts`] holding only the columns `keep` accepts (the rest are never decoded).
+/// [`read_parts`] holding only the columns `keep` accepts (the rest are never decoded). Each
+/// file's footer is dropped once its columns are read (a wide footer is ~0.7 MB parsed, and a
+/// campaign may have 10^4 part files).
 pub fn read_parts_with(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Vec<Part>, SummaryError> {
-    open_parts(dir)?
-        .into_iter()
-        .map(|p| {
-            Ok(Part {
-                table: p.file.read_columns(keep)?,
-                path: p.file.path().to_path_buf(),
-                range: p.range,
-            })
-        })
-        .collect()
-}
-
-/// A complete part file with its footer parsed and no value decoded.
-pub struct OpenPart {
-    /// The file.
-    pub file: OpenFile,
-    /// Its key-value provenance.
-    pub metadata: Vec<(String, String)>,
-    /// First and last run it covers.
-    pub range: (u64, u64),
-}
-
-/// Opens every complete part file of `dir/summary` in name order (footers only), with the
-/// checks of [`read_parts`]: at least one, each with its run range, all of one campaign.
-pub fn open_parts(dir: &Path) -> Result<Vec<OpenPart>, SummaryError> {
     let summary = dir.join("summary");
     let files = part_files(&summary)?;
     if files.is_empty() {
@@ -90,35 +67,47 @@ pub fn open_parts(dir: &Path) -> Result<Vec<OpenPart>, SummaryError> {
             summary.display()
         )));
     }
-    let mut parts: Vec<OpenPart> = Vec::with_capacity(files.len());
+    let mut parts: Vec<Part> = Vec::with_capacity(files.len());
     for path in files {
-        let file = OpenFile::open(&path)?;
-        let metadata = file.metadata();
-        let Some(range) = run_range(&metadata) else {
-            return Err(SummaryError::Invalid(format!(
-                "{}: no run range in its metadata",
-                path.display()
-            )));
-        };
-        if let Some(first) = parts.first()
-            && IDENTITY_KEYS
-                .iter()
-                .any(|k| meta_value(&first.metadata, k) != meta_value(&metadata, k))
-        {
-            return Err(SummaryError::Invalid(format!(
-                "{}: belongs to another campaign than {} ({})",
-                path.display(),
-                first.file.path().display(),
-                identity_changes(&first.metadata, &metadata).join(", ")
-            )));
+        let table = OpenFile::open(&path)?.read_columns(keep)?;
+        let range = check_range(&path, &table.metadata)?;
+        if let Some(first) = parts.first() {
+            check_same_campaign(&first.path, &first.table.metadata, &path, &table.metadata)?;
         }
-        parts.push(OpenPart {
-            file,
-            metadata,
-            range,
-        });
+        parts.push(Part { path, table, range });
     }
     Ok(parts)
+}
+
+/// A part file's run range, which every complete part file carries.
+pub(crate) fn check_range(
+    path: &Path,
+    meta: &[(String, String)],
+) -> Result<(u64, u64), SummaryError> {
+    run_range(meta).ok_or_else(|| {
+        SummaryError::Invalid(format!("{}: no run range in its metadata", path.display()))
+    })
+}
+
+/// Refuses a part file of another campaign than the first one's, naming what differs.
+pub(crate) fn check_same_campaign(
+    first: &Path,
+    first_meta: &[(String, String)],
+    path: &Path,
+    meta: &[(String, String)],
+) -> Result<(), SummaryError> {
+    if IDENTITY_KEYS
+        .iter()
+        .any(|k| meta_value(first_meta, k) != meta_value(meta, k))
+    {
+        return Err(SummaryError::Invalid(format!(
+            "{}: belongs to another campaign than {} ({})",
+            path.display(),
+            first.display(),
+            identity_changes(first_meta, meta).join(", ")
+        )));
+    }
+    Ok(())
 }
 
 /// Refuses part files that cover a run twice.
@@ -140,7 +129,7 @@ fn check_no_overlap<'p>(
 }
 
 /// The campaign's provenance: the first part file's, without its run range.
-fn campaign_metadata(first: &[(String, String)]) -> Vec<(String, String)> {
+pub(crate) fn campaign_metadata(first: &[(String, String)]) -> Vec<(String, String)> {
     first
         .iter()
         .filter(|(k, _)| k != key::FIRST_RUN && k != key::LAST_RUN)
@@ -220,107 +209,6 @@ pub fn read_campaign_with(
         metadata,
         parts: n,
     })
-}
-
-/// A campaign's part files opened (footers parsed, no value decoded) for reading one column at
-/// a time: a reader of a 10^6-run campaign holds the few columns it is working on instead of
-/// the whole table ([`read_campaign_with`] holds every kept column of every run). The checks
-/// are [`read_campaign_with`]'s: one campaign, no run twice, the same columns in every file.
-#[derive(Debug)]
-pub struct CampaignColumns {
-    parts: Vec<OpenFile>,
-    columns: Vec<ColumnInfo>,
-    rows: usize,
-    metadata: Vec<(String, String)>,
-}
-
-impl CampaignColumns {
-    /// Opens the part files of `dir/summary`, seeing only the columns `keep` accepts.
-    pub fn open(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Self, SummaryError> {
-        let parts = open_parts(dir)?;
-        check_no_overlap(parts.iter().map(|p| (p.range, p.file.path())))?;
-        let kept = |f: &OpenFile| -> Vec<ColumnInfo> {
-            f.columns().into_iter().filter(|c| keep(&c.name)).collect()
-        };
-        let columns = kept(&parts[0].file);
-        for p in &parts[1..] {
-            let these = kept(&p.file);
-            let names = |c: &[ColumnInfo]| c.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
-            if names(&these) != names(&columns) {
-                return Err(SummaryError::Invalid(format!(
-                    "{}: its columns differ from the first part file's",
-                    p.file.path().display()
-                )));
-            }
-            if let Some(c) = these.iter().zip(&columns).find(|(a, b)| a.kind != b.kind) {
-                return Err(SummaryError::Invalid(format!(
-                    "{}: column {} changes type between part files",
-                    p.file.path().display(),
-                    c.0.name
-                )));
-            }
-        }
-        Ok(CampaignColumns {
-            metadata: campaign_metadata(&parts[0].metadata),
-            rows: parts.iter().map(|p| p.file.rows()).sum(),
-            columns,
-            parts: parts.into_iter().map(|p| p.file).collect(),
-        })
-    }
-
-    /// The columns (name, unit, type) in file order.
-    pub fn columns(&self) -> &[ColumnInfo] {
-        &self.columns
-    }
-
-    /// Rows over every part file.
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// The campaign's provenance (the first part file's, without its run range).
-    pub fn metadata(&self) -> &[(String, String)] {
-        &self.metadata
-    }
-
-    /// A provenance value by key.
-    pub fn meta(&self, key: &str) -> Option<&str> {
-        meta_value(&self.metadata, key)
-    }
-
-    /// Part files.
-    pub fn parts(&self) -> usize {
-        self.parts.len()
-    }
-
-    /// One column over every part file, rows in the order [`read_campaign_with`] gives them
-    /// (part files in name order); None when there is no such column (or `keep` hid it).
-    pub fn read(&self, name: &str) -> Result<Option<Values>, SummaryError> {
-        let Some(info) = self.columns.iter().find(|c| c.name == name) else {
-            return Ok(None);
-        };
-        let mut out = match info.kind {
-            Kind::F64 => Values::F64(Vec::with_capacity(self.rows)),
-            Kind::U64 => Values::U64(Vec::with_capacity(self.rows)),
-            Kind::Text => Values::Text(Vec::with_capacity(self.rows)),
-        };
-        for f in &self.parts {
-            let mut t = f.read_columns(&|n| n == name)?;
-            let values = t.columns.pop().map(|c| c.values);
-            match (&mut out, values) {
-                (Values::F64(x), Some(Values::F64(y))) => x.extend(y),
-                (Values::U64(x), Some(Values::U64(y))) => x.extend(y),
-                (Values::Text(x), Some(Values::Text(y))) => x.extend(y),
-                _ => {
-                    return Err(SummaryError::Invalid(format!(
-                        "{}: column {name} is missing or changes type",
-                        f.path().display()
-                    )));
-                }
-            }
-        }
-        Ok(Some(out))
-    }
 }
 
 /// The rows of level 0 (direct Monte Carlo from the input distribution) of a subset table:

@@ -23,10 +23,10 @@ pub(crate) struct Limits {
 impl Default for Limits {
     fn default() -> Self {
         Limits {
-            cached_columns: 4,
-            // 13 held outputs of 10^6 runs (6 passes over MSL's 70), all 70 at once up to
-            // ~1.9 x 10^5 runs
-            ranked_bytes: 64 << 20,
+            cached_columns: 3,
+            // 6 held outputs of 10^6 runs (12 passes over MSL's 70 outputs), all 70 at once up
+            // to ~9 x 10^4 runs
+            ranked_bytes: 32 << 20,
         }
     }
 }
@@ -284,17 +284,32 @@ impl<'a> Table<'a> {
         )
     }
 
-    /// The `k` runs with the largest (or smallest) values.
+    /// The `k` runs with the largest (or smallest) values, ties by run id.
     pub fn extremes(&self, v: &[(u64, f64)], largest: bool, k: usize) -> Vec<RunValue> {
-        let mut s = v.to_vec();
-        s.sort_by(|a, b| {
+        let order = |a: &(u64, f64), b: &(u64, f64)| {
             if largest {
                 b.1.total_cmp(&a.1)
             } else {
                 a.1.total_cmp(&b.1)
             }
             .then(a.0.cmp(&b.0))
-        });
+        };
+        // the order is total, so the first k are the same whether all N are sorted or only the
+        // best k kept while walking them (which copies k runs, not N)
+        let mut s: Vec<(u64, f64)> = Vec::with_capacity(k.min(v.len()) + 1);
+        if k >= v.len() {
+            s.extend_from_slice(v);
+            s.sort_by(order);
+        } else {
+            for x in v {
+                if s.len() == k && s.last().is_some_and(|w| order(x, w).is_ge()) {
+                    continue;
+                }
+                let at = s.partition_point(|w| order(w, x).is_le());
+                s.insert(at, *x);
+                s.truncate(k);
+            }
+        }
         s.into_iter()
             .take(k)
             .map(|(run_id, value)| RunValue {

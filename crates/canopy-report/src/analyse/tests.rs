@@ -5,7 +5,7 @@ use super::*;
 use crate::Source;
 use canopy_parquet::{TypedColumn, Values, write_table};
 use canopy_summary::Requirement;
-use canopy_summary::parts::CampaignColumns;
+use canopy_summary::column_store::CampaignColumns;
 use canopy_summary::provenance::key;
 use std::path::PathBuf;
 
@@ -174,6 +174,13 @@ fn write_parts(table: &[TypedColumn], name: &str) -> PathBuf {
     dir
 }
 
+/// The campaign's columns in a scratch directory inside it.
+fn open(dir: &std::path::Path) -> CampaignColumns {
+    let scratch = dir.join("scratch");
+    std::fs::create_dir(&scratch).unwrap();
+    CampaignColumns::open(dir, &|_| true, &scratch).unwrap()
+}
+
 fn input<'a>(table: Source<'a>, meta: &'a [(String, String)]) -> Input<'a> {
     Input {
         table,
@@ -212,7 +219,7 @@ fn json(r: &Report) -> String {
 fn part_files_read_a_column_at_a_time_give_the_in_memory_report() {
     let table = campaign();
     let dir = write_parts(&table, "on-demand");
-    let parts = CampaignColumns::open(&dir, &|_| true).unwrap();
+    let parts = open(&dir);
     assert_eq!((parts.rows(), parts.parts()), (RUNS, PARTS));
     let meta = Vec::new();
     let memory = crate::build(&input(Source::Memory(&table), &meta)).unwrap();
@@ -235,6 +242,11 @@ fn part_files_read_a_column_at_a_time_give_the_in_memory_report() {
         json(&memory)
     );
     assert!(written.figures.len() > 10);
+    drop(parts);
+    assert!(
+        !dir.join("scratch").exists(),
+        "the scratch copy goes with the store"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -242,7 +254,7 @@ fn part_files_read_a_column_at_a_time_give_the_in_memory_report() {
 fn analyses_hold_a_bounded_number_of_columns_and_blocks_change_no_number() {
     let table = campaign();
     let dir = write_parts(&table, "bounded");
-    let parts = CampaignColumns::open(&dir, &|_| true).unwrap();
+    let parts = open(&dir);
     let meta = Vec::new();
     let input = input(Source::Parts(&parts), &meta);
     let whole = crate::build(&input).unwrap();

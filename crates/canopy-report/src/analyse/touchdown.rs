@@ -57,10 +57,17 @@ pub(super) fn touchdown(input: &Input, t: &Table) -> Vec<TouchdownReport> {
         .filter(|b| !t.finite(&format!("touchdown.{b}.speed_mps")).is_empty())
         .map(|body| {
             let c = |s: &str| format!("touchdown.{body}.{s}");
-            let local = t.pairs(&c("downrange_m"), &c("crossrange_m"));
-            let (dr, cr): (Vec<f64>, Vec<f64>) = local.iter().map(|p| (p.1, p.2)).unzip();
-            let geo = t.pairs(&c("longitude_deg"), &c("latitude_deg"));
-            let (lon, lat): (Vec<f64>, Vec<f64>) = geo.iter().map(|p| (p.1, p.2)).unzip();
+            // the (run, x, y) triples are dropped as soon as they are split (24 bytes a run)
+            let (dr, cr): (Vec<f64>, Vec<f64>) = t
+                .pairs(&c("downrange_m"), &c("crossrange_m"))
+                .into_iter()
+                .map(|p| (p.1, p.2))
+                .unzip();
+            let (lon, lat): (Vec<f64>, Vec<f64>) = t
+                .pairs(&c("longitude_deg"), &c("latitude_deg"))
+                .into_iter()
+                .map(|p| (p.1, p.2))
+                .unzip();
             let target = match (&input.settings.target, Some(&body) == primary.as_ref()) {
                 (Some(tg), true) if dr.len() >= 3 && tg.downrange_m.is_finite() => {
                     let (m, cov) = st::mean_cov2(&dr, &cr);
