@@ -49,7 +49,7 @@ fn len(v: &Values) -> usize {
     }
 }
 
-impl Source<'_> {
+impl<'a> Source<'a> {
     /// Every column's name, unit and type, in table order.
     pub(crate) fn columns(&self) -> Vec<ColumnInfo> {
         match self {
@@ -71,6 +71,14 @@ impl Source<'_> {
         match self {
             Source::Memory(t) => t.first().map_or(0, |c| len(&c.values)),
             Source::Parts(p) => p.rows(),
+        }
+    }
+
+    /// A directory an analysis may keep files in while the source lives (part files only).
+    pub(crate) fn scratch(&self) -> Option<&'a std::path::Path> {
+        match self {
+            Source::Memory(_) => None,
+            Source::Parts(p) => Some(p.scratch_dir()),
         }
     }
 

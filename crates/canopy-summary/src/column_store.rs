@@ -171,6 +171,12 @@ impl CampaignColumns {
         self.parts
     }
 
+    /// The scratch directory, where a reader may keep files of its own until the store is
+    /// dropped (they go with it).
+    pub fn scratch_dir(&self) -> &Path {
+        &self.scratch.0
+    }
+
     /// One column's values over every run; None when there is no such column (or `keep` hid
     /// it).
     pub fn read(&self, name: &str) -> Result<Option<Values>, SummaryError> {

@@ -2,6 +2,7 @@
 //! runs.
 
 use super::*;
+use std::path::{Path, PathBuf};
 
 /// Outputs whose drivers the report ranks: line peaks, clearances, deployment conditions and
 /// the primary body's touchdown.
@@ -95,6 +96,90 @@ impl HeldRanks {
     }
 }
 
+/// Inputs' ranks on disk between blocks of outputs: ranking 10^6 values is the cost of a pass,
+/// and reading back 5 bytes a run is far cheaper than ranking again. The files go when this
+/// is dropped (and with the scratch directory in any case).
+struct SavedRanks {
+    dir: PathBuf,
+}
+
+impl SavedRanks {
+    fn new(scratch: &Path, t: &Table) -> Option<SavedRanks> {
+        let dir = scratch.join("sensitivity-ranks");
+        match std::fs::create_dir_all(&dir) {
+            Ok(()) => Some(SavedRanks { dir }),
+            Err(e) => {
+                t.fail(io_error(&dir, e));
+                None
+            }
+        }
+    }
+
+    fn path(&self, i: usize) -> PathBuf {
+        self.dir.join(format!("{i:05}.ranks"))
+    }
+
+    /// Presence flags, then the doubled ranks (exact, as in [`HeldRanks`]), little-endian.
+    fn save(&self, i: usize, r: &Ranked) -> Result<(), ReportError> {
+        let mut bytes = Vec::with_capacity(16 + r.present.len() + 4 * r.ranks.len());
+        bytes.extend((r.present.len() as u64).to_le_bytes());
+        bytes.extend(r.present.iter().map(|p| *p as u8));
+        bytes.extend((r.ranks.len() as u64).to_le_bytes());
+        for x in &r.ranks {
+            bytes.extend(((2.0 * x) as u32).to_le_bytes());
+        }
+        let p = self.path(i);
+        std::fs::write(&p, bytes).map_err(|e| io_error(&p, e))
+    }
+
+    fn load(&self, i: usize, t: &Table) -> Result<Ranked, ReportError> {
+        let p = self.path(i);
+        let bytes = std::fs::read(&p).map_err(|e| io_error(&p, e))?;
+        let bad = || io_error(&p, std::io::Error::other("truncated ranks file"));
+        let len = |at: usize| -> Result<usize, ReportError> {
+            let b: [u8; 8] = bytes
+                .get(at..at + 8)
+                .ok_or_else(bad)?
+                .try_into()
+                .map_err(|_| bad())?;
+            Ok(u64::from_le_bytes(b) as usize)
+        };
+        let np = len(0)?;
+        let present: Vec<bool> = bytes
+            .get(8..8 + np)
+            .ok_or_else(bad)?
+            .iter()
+            .map(|b| *b != 0)
+            .collect();
+        let nr = len(8 + np)?;
+        let at = 16 + np;
+        let ranks: Vec<f64> = bytes
+            .get(at..at + 4 * nr)
+            .ok_or_else(bad)?
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64 / 2.0)
+            .collect();
+        Ok(Ranked {
+            present,
+            ranks,
+            _held: t.hold(),
+        })
+    }
+}
+
+impl Drop for SavedRanks {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn io_error(path: &Path, e: std::io::Error) -> ReportError {
+    ReportError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
 /// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
 /// the same runs (the usual case), else ranks recomputed over the runs where both are (the raw
 /// output fetched only then).
@@ -102,14 +187,14 @@ fn rank_correlation(
     x: &Ranked,
     y: &HeldRanks,
     buf: &mut Vec<f64>,
-    xv: &[f64],
+    xname: &str,
     yname: &str,
     t: &Table,
 ) -> (f64, usize) {
     if x.present == y.present {
         return (st::pearson(&x.ranks, y.ranks_into(buf)), x.ranks.len());
     }
-    let Some(yv) = t.col(yname) else {
+    let (Some(xv), Some(yv)) = (t.col(xname), t.col(yname)) else {
         return (f64::NAN, 0);
     };
     let (a, b): (Vec<f64>, Vec<f64>) = (0..xv.len())
@@ -143,18 +228,42 @@ pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
     let mut n = vec![0usize; outputs.len()];
     let mut rankings: Vec<Vec<(String, f64)>> = vec![Vec::new(); outputs.len()];
     let mut buf = Vec::new();
+    // with more than one block, each input is ranked once and its ranks kept on disk for the
+    // later blocks (when the source has a scratch directory)
+    let saved = if outputs.len() > block {
+        t.scratch().and_then(|d| SavedRanks::new(d, t))
+    } else {
+        None
+    };
     for (b, names) in outputs.chunks(block).enumerate() {
         let held: Vec<Option<HeldRanks>> = names
             .iter()
             .map(|o| t.col(o).map(|y| HeldRanks::new(Ranked::new(&y, t))))
             .collect();
-        for name in &inputs {
-            let Some(x) = t.col(name) else { continue };
-            let rx = Ranked::new(&x, t);
+        for (i, name) in inputs.iter().enumerate() {
+            let rx = match &saved {
+                Some(s) if b > 0 => match s.load(i, t) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        t.fail(e);
+                        continue;
+                    }
+                },
+                _ => {
+                    let Some(x) = t.col(name) else { continue };
+                    let r = Ranked::new(&x, t);
+                    if let Some(s) = &saved
+                        && let Err(e) = s.save(i, &r)
+                    {
+                        t.fail(e);
+                    }
+                    r
+                }
+            };
             for (j, ry) in held.iter().enumerate() {
                 let Some(ry) = ry else { continue };
                 let k = b * block + j;
-                let (rho, m) = rank_correlation(&rx, ry, &mut buf, &x, &outputs[k], t);
+                let (rho, m) = rank_correlation(&rx, ry, &mut buf, name, &outputs[k], t);
                 n[k] = n[k].max(m);
                 // an input that did not vary (or three runs) has no correlation to rank
                 if rho.is_finite() && m >= 3 {

@@ -152,6 +152,16 @@ impl<'a> Table<'a> {
         }
     }
 
+    /// Keeps an analysis's failure (the first one) for [`Table::finish`].
+    pub fn fail(&self, e: ReportError) {
+        self.error.borrow_mut().get_or_insert(e);
+    }
+
+    /// A directory analyses may keep files in while the report is built (part files only).
+    pub fn scratch(&self) -> Option<&std::path::Path> {
+        self.input.table.scratch()
+    }
+
     /// The error of the first column that could not be read, if any.
     pub fn finish(&self) -> Result<(), ReportError> {
         match self.error.borrow_mut().take() {
