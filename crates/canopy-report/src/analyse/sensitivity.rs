@@ -210,11 +210,12 @@ fn rank_correlation(
 }
 
 /// Spearman's rho of every dispersed input with each output. The outputs are ranked a block at
-/// a time (as many as [`Limits::ranked_bytes`] allows: all 70 of MSL's up to ~2 x 10^5 runs)
-/// and held; for each block the inputs (81 in the MSL dispersions) are read and ranked one at
-/// a time and dropped. Memory is a block of held ranks and one input's, not (inputs + outputs)
-/// ranked columns; a 10^6-run campaign pays for it by reading and ranking its inputs once per
-/// block. Every (input, output) pair is computed exactly as if all were held.
+/// a time (as many as [`Limits::ranked_bytes`] allows: all 70 of MSL's up to ~9 x 10^4 runs)
+/// and held; for each block the inputs (81 in the MSL dispersions) are taken one at a time and
+/// dropped: ranked in the first block, their ranks saved to the scratch directory and read
+/// back in the others ([`SavedRanks`]; ranked again when the table is in memory). Memory is a
+/// block of held ranks and one input's, not (inputs + outputs) ranked columns. Every (input,
+/// output) pair is computed exactly as if all were held.
 pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
     let outputs = sensitivity_outputs(t);
     let inputs: Vec<String> = t

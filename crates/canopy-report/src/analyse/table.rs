@@ -16,7 +16,7 @@ pub(crate) struct Limits {
     /// analysis walks together and the column it revisits next.
     pub cached_columns: usize,
     /// Bytes of ranked outputs the sensitivity analysis holds at once; beyond it the outputs
-    /// are ranked in blocks and the inputs re-read for each block (time for memory).
+    /// are ranked in blocks, each input's ranks read back (or ranked again) for each block.
     pub ranked_bytes: usize,
 }
 

@@ -260,7 +260,8 @@ fn analyses_hold_a_bounded_number_of_columns_and_blocks_change_no_number() {
     let whole = crate::build(&input).unwrap();
     let outputs = whole.sensitivity.len();
     assert!(outputs >= 12, "{outputs} outputs ranked");
-    // two ranked outputs at a time: the inputs are read and ranked outputs/2 times over
+    // two ranked outputs at a time: the inputs' ranks are saved after the first block and read
+    // back for the others
     let ok = RUNS - RUNS.div_ceil(97);
     let limits = Limits {
         cached_columns: 3,
