@@ -12,17 +12,28 @@ pub fn report(
     scenario: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
-    // the report reads every number but not the per-pair `kind` text, the `end` reason or a
-    // subset row's coordinates: at 47 pairs (MSL) the text alone is most of a row's memory
-    let table = canopy_summary::parts::read_campaign_with(dir, &|name| {
-        !((name.starts_with("recontact.")
-            && name.ends_with(&format!(".{}", canopy_summary::columns::RECONTACT_KIND)))
-            || name == canopy_summary::columns::END
-            || name.starts_with(canopy_summary::columns::NORMAL_PREFIX))
-    })
-    .map_err(|e| input(anyhow!(e)))?;
     let out = out.unwrap_or_else(|| dir.join("report"));
     guard_output(dir, &out)?;
+    // each kept column is copied once into a scratch file beside the output and the analyses
+    // read the columns they need when they need them, so a 10^6-run campaign is never held
+    // whole; the report uses every number but not the per-pair `kind` text, the `end` reason
+    // or a subset row's coordinates. The scratch directory goes when `table` is dropped.
+    let mut scratch = temp_sibling(&out).into_os_string();
+    scratch.push("-columns");
+    let scratch = PathBuf::from(scratch);
+    // made here, so that an output that cannot be written fails as one (exit 3)
+    std::fs::create_dir_all(&scratch).map_err(|e| output(anyhow!("{}: {e}", scratch.display())))?;
+    let table = canopy_summary::column_store::CampaignColumns::open(
+        dir,
+        &|name| {
+            !((name.starts_with("recontact.")
+                && name.ends_with(&format!(".{}", canopy_summary::columns::RECONTACT_KIND)))
+                || name == canopy_summary::columns::END
+                || name.starts_with(canopy_summary::columns::NORMAL_PREFIX))
+        },
+        &scratch,
+    )
+    .map_err(|e| input(anyhow!(e)))?;
     // the manifest is absent in a directory of shards not yet merged; only its date is used
     let manifest = std::fs::read_to_string(dir.join("manifest.json"))
         .ok()
@@ -77,9 +88,9 @@ pub fn report(
         (None, None) => Default::default(),
     };
     let input_data = canopy_report::Input {
-        table: &table.columns,
-        metadata: &table.metadata,
-        parts: table.parts,
+        table: (&table).into(),
+        metadata: table.metadata(),
+        parts: table.parts(),
         campaign_dir: dir.display().to_string(),
         command: crate::command_name(),
         requirements,

@@ -11,10 +11,11 @@ mod analyse;
 mod figures;
 pub mod model;
 mod render;
+mod source;
 
 pub use model::Report;
+pub use source::Source;
 
-use canopy_parquet::TypedColumn;
 use canopy_summary::{ReportSettings, Requirement};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -33,13 +34,17 @@ pub enum ReportError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] canopy_plot::PlotError),
+    /// A column could not be read from the campaign's part files (the message names the file).
+    #[error(transparent)]
+    Read(#[from] canopy_summary::SummaryError),
 }
 
 /// What a report is made from.
 #[derive(Clone, Debug)]
 pub struct Input<'a> {
-    /// The summary table (any subset of a campaign's runs).
-    pub table: &'a [TypedColumn],
+    /// The summary table (any subset of a campaign's runs): in memory, or a campaign's part
+    /// files read a column at a time.
+    pub table: Source<'a>,
     /// The campaign's provenance metadata (Parquet key-value pairs).
     pub metadata: &'a [(String, String)],
     /// Part files the table came from.
@@ -67,8 +72,8 @@ pub struct Input<'a> {
 }
 
 /// Computes the report's statistics (no figures yet).
-pub fn build(input: &Input) -> Report {
-    analyse::build(input)
+pub fn build(input: &Input) -> Result<Report, ReportError> {
+    analyse::build(input, analyse::Limits::default())
 }
 
 /// Builds the report and writes every file of it into `dir` (created if missing). Callers that
@@ -80,35 +85,30 @@ pub fn write(input: &Input, dir: &Path) -> Result<Report, ReportError> {
     };
     let figures = dir.join("figures");
     std::fs::create_dir_all(&figures).map_err(|e| io(&figures, e))?;
-    let mut report = build(input);
+    let mut report = build(input)?;
     // a subset campaign's figures are of level 0, as its statistics are
-    let level0 = input
-        .subset
-        .as_ref()
-        .and_then(|_| analyse::level_zero(input.table));
-    let drawn = match &level0 {
-        Some(rows) => Input {
-            table: rows,
-            ..input.clone()
-        },
-        None => input.clone(),
+    let level0 = match &input.subset {
+        Some(_) => analyse::level_zero(input)?,
+        None => None,
     };
-    figures::draw(&mut report, &drawn, &figures)?;
+    figures::draw(&mut report, input, level0, &figures)?;
     let doc = render::document(&report);
     let html = render::html(&doc, &figures).map_err(|e| io(&figures, e))?;
-    let files = [
-        ("index.html", html),
-        ("summary.md", render::markdown(&doc)),
-        (
-            "report.json",
-            serde_json::to_string_pretty(&report)
-                .map_err(|e| io(&dir.join("report.json"), std::io::Error::other(e)))?
-                + "\n",
-        ),
-    ];
+    let files = [("index.html", html), ("summary.md", render::markdown(&doc))];
     for (name, text) in files {
         let p = dir.join(name);
         std::fs::write(&p, text).map_err(|e| io(&p, e))?;
     }
+    // streamed to the file: a 10^6-run report.json is ~170 MB (every run outside an envelope
+    // is listed), which need not be held as one string as well
+    let p = dir.join("report.json");
+    let json = || -> std::io::Result<()> {
+        use std::io::Write;
+        let mut f = std::io::BufWriter::new(std::fs::File::create(&p)?);
+        serde_json::to_writer_pretty(&mut f, &report).map_err(std::io::Error::other)?;
+        f.write_all(b"\n")?;
+        f.flush()
+    };
+    json().map_err(|e| io(&p, e))?;
     Ok(report)
 }

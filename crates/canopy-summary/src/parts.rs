@@ -4,7 +4,7 @@
 use crate::SummaryError;
 use crate::columns;
 use crate::provenance::{IDENTITY_KEYS, identity_changes, key, meta_value, run_range};
-use canopy_parquet::{ReadTable, TypedColumn, Values};
+use canopy_parquet::{OpenFile, ReadTable, TypedColumn, Values};
 use std::path::{Path, PathBuf};
 
 /// A complete part file, read.
@@ -55,7 +55,9 @@ pub fn read_parts(dir: &Path) -> Result<Vec<Part>, SummaryError> {
     read_parts_with(dir, &|_| true)
 }
 
-/// [`read_parts`] holding only the columns `keep` accepts (the rest are never decoded).
+/// [`read_parts`] holding only the columns `keep` accepts (the rest are never decoded). Each
+/// file's footer is dropped once its columns are read (a wide footer is ~0.7 MB parsed, and a
+/// campaign may have 10^4 part files).
 pub fn read_parts_with(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Vec<Part>, SummaryError> {
     let summary = dir.join("summary");
     let files = part_files(&summary)?;
@@ -67,28 +69,72 @@ pub fn read_parts_with(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Vec<Pa
     }
     let mut parts: Vec<Part> = Vec::with_capacity(files.len());
     for path in files {
-        let table = canopy_parquet::read_table_columns(&path, keep)?;
-        let Some(range) = run_range(&table.metadata) else {
-            return Err(SummaryError::Invalid(format!(
-                "{}: no run range in its metadata",
-                path.display()
-            )));
-        };
-        if let Some(first) = parts.first()
-            && IDENTITY_KEYS
-                .iter()
-                .any(|k| meta_value(&first.table.metadata, k) != meta_value(&table.metadata, k))
-        {
-            return Err(SummaryError::Invalid(format!(
-                "{}: belongs to another campaign than {} ({})",
-                path.display(),
-                first.path.display(),
-                identity_changes(&first.table.metadata, &table.metadata).join(", ")
-            )));
+        let table = OpenFile::open(&path)?.read_columns(keep)?;
+        let range = check_range(&path, &table.metadata)?;
+        if let Some(first) = parts.first() {
+            check_same_campaign(&first.path, &first.table.metadata, &path, &table.metadata)?;
         }
         parts.push(Part { path, table, range });
     }
     Ok(parts)
+}
+
+/// A part file's run range, which every complete part file carries.
+pub(crate) fn check_range(
+    path: &Path,
+    meta: &[(String, String)],
+) -> Result<(u64, u64), SummaryError> {
+    run_range(meta).ok_or_else(|| {
+        SummaryError::Invalid(format!("{}: no run range in its metadata", path.display()))
+    })
+}
+
+/// Refuses a part file of another campaign than the first one's, naming what differs.
+pub(crate) fn check_same_campaign(
+    first: &Path,
+    first_meta: &[(String, String)],
+    path: &Path,
+    meta: &[(String, String)],
+) -> Result<(), SummaryError> {
+    if IDENTITY_KEYS
+        .iter()
+        .any(|k| meta_value(first_meta, k) != meta_value(meta, k))
+    {
+        return Err(SummaryError::Invalid(format!(
+            "{}: belongs to another campaign than {} ({})",
+            path.display(),
+            first.display(),
+            identity_changes(first_meta, meta).join(", ")
+        )));
+    }
+    Ok(())
+}
+
+/// Refuses part files that cover a run twice.
+fn check_no_overlap<'p>(
+    ranges: impl Iterator<Item = ((u64, u64), &'p Path)>,
+) -> Result<(), SummaryError> {
+    let mut seen: Vec<(u64, u64, &Path)> = Vec::new();
+    for ((a, b), path) in ranges {
+        if let Some((_, _, other)) = seen.iter().find(|(x, y, _)| a <= *y && *x <= b) {
+            return Err(SummaryError::Invalid(format!(
+                "{}: covers runs {a}..={b}, which {} also covers",
+                path.display(),
+                other.display()
+            )));
+        }
+        seen.push((a, b, path));
+    }
+    Ok(())
+}
+
+/// The campaign's provenance: the first part file's, without its run range.
+pub(crate) fn campaign_metadata(first: &[(String, String)]) -> Vec<(String, String)> {
+    first
+        .iter()
+        .filter(|(k, _)| k != key::FIRST_RUN && k != key::LAST_RUN)
+        .cloned()
+        .collect()
 }
 
 /// The part files of one campaign directory read as one table.
@@ -128,25 +174,8 @@ pub fn read_campaign_with(
 ) -> Result<CampaignTable, SummaryError> {
     let parts = read_parts_with(dir, keep)?;
     let n = parts.len();
-    let metadata: Vec<(String, String)> = parts[0]
-        .table
-        .metadata
-        .iter()
-        .filter(|(k, _)| k != key::FIRST_RUN && k != key::LAST_RUN)
-        .cloned()
-        .collect();
-    let mut seen: Vec<(u64, u64, &Path)> = Vec::new();
-    for p in &parts {
-        let (a, b) = p.range;
-        if let Some((_, _, other)) = seen.iter().find(|(x, y, _)| a <= *y && *x <= b) {
-            return Err(SummaryError::Invalid(format!(
-                "{}: covers runs {a}..={b}, which {} also covers",
-                p.path.display(),
-                other.display()
-            )));
-        }
-        seen.push((a, b, &p.path));
-    }
+    let metadata = campaign_metadata(&parts[0].table.metadata);
+    check_no_overlap(parts.iter().map(|p| (p.range, p.path.as_path())))?;
     let mut out: Vec<TypedColumn> = Vec::new();
     for p in parts {
         if out.is_empty() {

@@ -54,10 +54,7 @@ pub(super) fn recontact(t: &Table) -> Vec<PairReport> {
             b: b.into(),
             // `canopy report` does not read the kind text (memory); every body has touchdown
             // columns and no line does, which tells the kind as well
-            kind: if t
-                .col(&canopy_summary::columns::touchdown(b, "speed_mps"))
-                .is_some()
-            {
+            kind: if t.has(&canopy_summary::columns::touchdown(b, "speed_mps")) {
                 "body-body"
             } else {
                 "body-line"
@@ -154,14 +151,10 @@ pub(super) fn deploys(input: &Input, t: &Table) -> Vec<DeployReport> {
                         } else {
                             f64::NAN
                         },
-                        outside: outside
-                            .iter()
-                            .map(|&(run_id, value)| RunValue {
-                                run_id,
-                                value,
-                                replay: t.replay(run_id),
-                            })
-                            .collect(),
+                        outside: Runs {
+                            runs: outside,
+                            replay_prefix: t.replay_prefix(),
+                        },
                     }
                 });
             DeployReport {

@@ -2,6 +2,7 @@
 //! runs.
 
 use super::*;
+use std::path::{Path, PathBuf};
 
 /// Outputs whose drivers the report ranks: line peaks, clearances, deployment conditions and
 /// the primary body's touchdown.
@@ -25,7 +26,7 @@ pub(crate) fn sensitivity_outputs(t: &Table) -> Vec<String> {
             out.push(format!("touchdown.{b}.{s}"));
         }
     }
-    out.retain(|c| t.col(c).is_some());
+    out.retain(|c| t.has(c));
     out
 }
 
@@ -37,10 +38,13 @@ struct Ranked {
     present: Vec<bool>,
     /// Ranks of the present values, in row order.
     ranks: Vec<f64>,
+    /// Counted in the table's gauge while alive.
+    _held: super::table::Held,
 }
 
 impl Ranked {
-    fn new(v: &[f64], ok: &[bool]) -> Ranked {
+    fn new(v: &[f64], t: &Table) -> Ranked {
+        let ok = &t.ok;
         let present: Vec<bool> = v
             .iter()
             .zip(ok)
@@ -56,18 +60,145 @@ impl Ranked {
         Ranked {
             present,
             ranks: st::ranks(&finite),
+            _held: t.hold(),
         }
     }
 }
 
-/// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
-/// the same runs (the usual case), else ranks recomputed over the runs where both are.
-fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yv: &[f64], ok: &[bool]) -> (f64, usize) {
-    if x.present == y.present {
-        return (st::pearson(&x.ranks, &y.ranks), x.ranks.len());
+/// Bytes a run of one held output's ranks: its presence flag and its doubled rank.
+pub(super) const RANKED_BYTES_PER_RUN: usize =
+    std::mem::size_of::<bool>() + std::mem::size_of::<u32>();
+
+/// An output's ranks held through a pass over every input, in half the space: ranks are
+/// multiples of 1/2 (ties share their average), so twice a rank is an integer, held exactly
+/// in a u32 (to 2^31 runs, far beyond a table that fits in memory) and given back bit for
+/// bit as the f64 rank.
+struct HeldRanks {
+    present: Vec<bool>,
+    doubled: Vec<u32>,
+    _held: super::table::Held,
+}
+
+impl HeldRanks {
+    fn new(r: Ranked) -> HeldRanks {
+        HeldRanks {
+            doubled: r.ranks.iter().map(|x| (2.0 * x) as u32).collect(),
+            present: r.present,
+            _held: r._held,
+        }
     }
+
+    /// The f64 ranks, written into `buf` (reused across pairs).
+    fn ranks_into<'b>(&self, buf: &'b mut Vec<f64>) -> &'b [f64] {
+        buf.clear();
+        buf.extend(self.doubled.iter().map(|m| *m as f64 / 2.0));
+        buf
+    }
+}
+
+/// Inputs' ranks on disk between blocks of outputs: ranking 10^6 values is the cost of a pass,
+/// and reading back 5 bytes a run is far cheaper than ranking again. The files go when this
+/// is dropped (and with the scratch directory in any case).
+struct SavedRanks {
+    dir: PathBuf,
+}
+
+impl SavedRanks {
+    fn new(scratch: &Path, t: &Table) -> Option<SavedRanks> {
+        let dir = scratch.join("sensitivity-ranks");
+        match std::fs::create_dir_all(&dir) {
+            Ok(()) => Some(SavedRanks { dir }),
+            Err(e) => {
+                t.fail(io_error(&dir, e));
+                None
+            }
+        }
+    }
+
+    fn path(&self, i: usize) -> PathBuf {
+        self.dir.join(format!("{i:05}.ranks"))
+    }
+
+    /// Presence flags, then the doubled ranks (exact, as in [`HeldRanks`]), little-endian.
+    fn save(&self, i: usize, r: &Ranked) -> Result<(), ReportError> {
+        let mut bytes = Vec::with_capacity(16 + r.present.len() + 4 * r.ranks.len());
+        bytes.extend((r.present.len() as u64).to_le_bytes());
+        bytes.extend(r.present.iter().map(|p| *p as u8));
+        bytes.extend((r.ranks.len() as u64).to_le_bytes());
+        for x in &r.ranks {
+            bytes.extend(((2.0 * x) as u32).to_le_bytes());
+        }
+        let p = self.path(i);
+        std::fs::write(&p, bytes).map_err(|e| io_error(&p, e))
+    }
+
+    fn load(&self, i: usize, t: &Table) -> Result<Ranked, ReportError> {
+        let p = self.path(i);
+        let bytes = std::fs::read(&p).map_err(|e| io_error(&p, e))?;
+        let bad = || io_error(&p, std::io::Error::other("truncated ranks file"));
+        let len = |at: usize| -> Result<usize, ReportError> {
+            let b: [u8; 8] = bytes
+                .get(at..at + 8)
+                .ok_or_else(bad)?
+                .try_into()
+                .map_err(|_| bad())?;
+            Ok(u64::from_le_bytes(b) as usize)
+        };
+        let np = len(0)?;
+        let present: Vec<bool> = bytes
+            .get(8..8 + np)
+            .ok_or_else(bad)?
+            .iter()
+            .map(|b| *b != 0)
+            .collect();
+        let nr = len(8 + np)?;
+        let at = 16 + np;
+        let ranks: Vec<f64> = bytes
+            .get(at..at + 4 * nr)
+            .ok_or_else(bad)?
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as f64 / 2.0)
+            .collect();
+        Ok(Ranked {
+            present,
+            ranks,
+            _held: t.hold(),
+        })
+    }
+}
+
+impl Drop for SavedRanks {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn io_error(path: &Path, e: std::io::Error) -> ReportError {
+    ReportError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Spearman's rho of two ranked columns: Pearson on the shared ranks when both are present in
+/// the same runs (the usual case), else ranks recomputed over the runs where both are (the raw
+/// output fetched only then).
+fn rank_correlation(
+    x: &Ranked,
+    y: &HeldRanks,
+    buf: &mut Vec<f64>,
+    xname: &str,
+    yname: &str,
+    t: &Table,
+) -> (f64, usize) {
+    if x.present == y.present {
+        return (st::pearson(&x.ranks, y.ranks_into(buf)), x.ranks.len());
+    }
+    let (Some(xv), Some(yv)) = (t.col(xname), t.col(yname)) else {
+        return (f64::NAN, 0);
+    };
     let (a, b): (Vec<f64>, Vec<f64>) = (0..xv.len())
-        .filter(|&i| ok[i])
+        .filter(|&i| t.ok[i])
         .map(|i| (xv[i], yv[i]))
         .unzip();
     let n = a
@@ -78,30 +209,67 @@ fn rank_correlation(x: &Ranked, y: &Ranked, xv: &[f64], yv: &[f64], ok: &[bool])
     (st::spearman(&a, &b), n)
 }
 
-/// Spearman's rho of every dispersed input with each output. The outputs are ranked once and
-/// held (a few); the inputs (70 in the MSL dispersions) are ranked one at a time and dropped,
-/// so at most one input's ranks are alive: memory is (outputs + 1) ranked columns, not
-/// (inputs + outputs).
+/// Spearman's rho of every dispersed input with each output. The outputs are ranked a block at
+/// a time (as many as [`Limits::ranked_bytes`] allows: all 70 of MSL's up to ~9 x 10^4 runs)
+/// and held; for each block the inputs (81 in the MSL dispersions) are taken one at a time and
+/// dropped: ranked in the first block, their ranks saved to the scratch directory and read
+/// back in the others ([`SavedRanks`]; ranked again when the table is in memory). Memory is a
+/// block of held ranks and one input's, not (inputs + outputs) ranked columns. Every (input,
+/// output) pair is computed exactly as if all were held.
 pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
-    let outputs: Vec<(String, &[f64], Ranked)> = sensitivity_outputs(t)
-        .into_iter()
-        .filter_map(|o| {
-            let y = t.col(&o)?;
-            let ry = Ranked::new(y, &t.ok);
-            Some((o, y, ry))
-        })
+    let outputs = sensitivity_outputs(t);
+    let inputs: Vec<String> = t
+        .names()
+        .filter(|n| n.starts_with("in.") && t.has(n))
+        .map(str::to_string)
         .collect();
+    let ok_rows = t.ok.iter().filter(|o| **o).count();
+    let per_output = ok_rows * RANKED_BYTES_PER_RUN;
+    let block = (t.limits.ranked_bytes / per_output.max(1)).clamp(1, outputs.len().max(1));
     let mut n = vec![0usize; outputs.len()];
     let mut rankings: Vec<Vec<(String, f64)>> = vec![Vec::new(); outputs.len()];
-    for name in t.names().filter(|n| n.starts_with("in.")) {
-        let Some(x) = t.col(name) else { continue };
-        let rx = Ranked::new(x, &t.ok);
-        for (k, (_, y, ry)) in outputs.iter().enumerate() {
-            let (rho, m) = rank_correlation(&rx, ry, x, y, &t.ok);
-            n[k] = n[k].max(m);
-            // an input that did not vary (or three runs) has no correlation to rank
-            if rho.is_finite() && m >= 3 {
-                rankings[k].push((name.to_string(), rho));
+    let mut buf = Vec::new();
+    // with more than one block, each input is ranked once and its ranks kept on disk for the
+    // later blocks (when the source has a scratch directory)
+    let saved = if outputs.len() > block {
+        t.scratch().and_then(|d| SavedRanks::new(d, t))
+    } else {
+        None
+    };
+    for (b, names) in outputs.chunks(block).enumerate() {
+        let held: Vec<Option<HeldRanks>> = names
+            .iter()
+            .map(|o| t.col(o).map(|y| HeldRanks::new(Ranked::new(&y, t))))
+            .collect();
+        for (i, name) in inputs.iter().enumerate() {
+            let rx = match &saved {
+                Some(s) if b > 0 => match s.load(i, t) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        t.fail(e);
+                        continue;
+                    }
+                },
+                _ => {
+                    let Some(x) = t.col(name) else { continue };
+                    let r = Ranked::new(&x, t);
+                    if let Some(s) = &saved
+                        && let Err(e) = s.save(i, &r)
+                    {
+                        t.fail(e);
+                    }
+                    r
+                }
+            };
+            for (j, ry) in held.iter().enumerate() {
+                let Some(ry) = ry else { continue };
+                let k = b * block + j;
+                let (rho, m) = rank_correlation(&rx, ry, &mut buf, name, &outputs[k], t);
+                n[k] = n[k].max(m);
+                // an input that did not vary (or three runs) has no correlation to rank
+                if rho.is_finite() && m >= 3 {
+                    rankings[k].push((name.clone(), rho));
+                }
             }
         }
     }
@@ -109,7 +277,7 @@ pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
         .into_iter()
         .zip(rankings)
         .zip(n)
-        .filter_map(|(((output, _, _), mut ranking), n)| {
+        .filter_map(|((output, mut ranking), n)| {
             if ranking.is_empty() {
                 return None;
             }
