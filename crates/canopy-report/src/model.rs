@@ -28,6 +28,41 @@ pub struct Report {
     pub figures: Vec<Figure>,
     /// A subset-simulation campaign's estimate (None for plain Monte Carlo).
     pub subset: Option<SubsetSection>,
+    /// Guidance and staging decisions (None when the campaign records none).
+    pub onboard: Option<OnboardReport>,
+}
+
+/// What the vehicle decided on board across the runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct OnboardReport {
+    /// Runs per number of bank reversals the entry guidance commanded (empty without it).
+    pub reversals: Vec<ReversalCount>,
+    /// Mean reversals per run.
+    pub mean_reversals: Option<f64>,
+    /// Separation height above ground the guidance chose, m.
+    pub separation_altitude_m: Option<Stats>,
+    /// Per event with a backup trigger: how often the backup fired it.
+    pub backups: Vec<BackupReport>,
+}
+
+/// Runs that commanded a number of bank reversals.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReversalCount {
+    /// Reversals in a run.
+    pub reversals: u32,
+    /// Runs with that many.
+    pub runs: usize,
+}
+
+/// How an event with a backup trigger fired.
+#[derive(Clone, Debug, Serialize)]
+pub struct BackupReport {
+    /// Event name.
+    pub event: String,
+    /// Ok runs in which it fired.
+    pub fired: usize,
+    /// Of those, runs its backup trigger fired it in.
+    pub fired_by_backup: usize,
 }
 
 /// Provenance and counts.
@@ -281,6 +316,20 @@ pub struct TouchdownReport {
     pub target: Option<TargetReport>,
 }
 
+/// The radii the touchdowns are counted within, m.
+pub const MISS_RADII_M: [f64; 4] = [1_000.0, 5_000.0, 10_000.0, 25_000.0];
+
+/// Touchdowns within a radius of the target.
+#[derive(Clone, Debug, Serialize)]
+pub struct MissCount {
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Runs that touched down within it.
+    pub runs: usize,
+    /// Runs with a touchdown.
+    pub of: usize,
+}
+
 /// Touchdown points against the target.
 #[derive(Clone, Debug, Serialize)]
 pub struct TargetReport {
@@ -296,8 +345,12 @@ pub struct TargetReport {
     pub mean_miss_m: f64,
     /// Median distance of the touchdowns from the target, m.
     pub median_miss_m: f64,
+    /// 90th percentile distance from the target, m.
+    pub p90_miss_m: f64,
     /// 99th percentile distance from the target, m.
     pub p99_miss_m: f64,
+    /// Touchdowns within each of [`MISS_RADII_M`] of the target.
+    pub within: Vec<MissCount>,
     /// Whether the target lies inside the 99 % ellipse (None: the points have no ellipse).
     pub inside_99: Option<bool>,
 }

@@ -5,6 +5,7 @@ use crate::{Input, ReportError};
 use canopy_stats as st;
 use canopy_summary::check::evaluate_columns;
 
+mod onboard;
 mod outcomes;
 mod sensitivity;
 mod subset;
@@ -86,6 +87,7 @@ fn statistics(input: &Input, t: &Table) -> Result<Report, ReportError> {
     let loads = loads(t, &requirements);
     let deploys = deploys(input, t);
     let touchdown = touchdown(input, t);
+    let onboard = onboard::onboard(t);
     let sensitivity = sensitivity(t);
     let convergence = convergence(t);
     t.finish()?;
@@ -101,6 +103,7 @@ fn statistics(input: &Input, t: &Table) -> Result<Report, ReportError> {
         convergence,
         figures: Vec::new(),
         subset: None,
+        onboard,
     })
 }
 

@@ -5,6 +5,7 @@ use super::*;
 use crate::Source;
 use canopy_parquet::{TypedColumn, Values, write_table};
 use canopy_summary::Requirement;
+use canopy_summary::columns as col;
 use canopy_summary::column_store::CampaignColumns;
 use canopy_summary::provenance::key;
 use std::path::PathBuf;
@@ -284,4 +285,58 @@ fn analyses_hold_a_bounded_number_of_columns_and_blocks_change_no_number() {
     );
     assert!(float_columns > 4 * bound);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The onboard-decisions section counts over the ok runs only: reversals per run, the chosen
+/// separation heights, and how often a backup trigger fired its event (a run where the event
+/// never fired is not counted as fired).
+#[test]
+fn onboard_decisions_are_counted_over_the_ok_runs() {
+    let n = 10;
+    // run 9 failed: its values must not count
+    let status = (0..n).map(|i| Some(if i == 9 { "failed" } else { "ok" }.to_string()));
+    let table = vec![
+        TypedColumn {
+            name: "run_id".into(),
+            unit: "1".into(),
+            values: Values::U64((0..n as u64).collect()),
+        },
+        TypedColumn {
+            name: "status".into(),
+            unit: String::new(),
+            values: Values::Text(status.collect()),
+        },
+        f64col(
+            "guidance.reversals".into(),
+            "1",
+            vec![0.0, 1.0, 1.0, 2.0, 0.0, 1.0, 1.0, 0.0, 1.0, 5.0],
+        ),
+        f64col(
+            "guidance.separation.altitude_agl_m".into(),
+            "m",
+            (0..n).map(|i| 500.0 + 30.0 * i as f64).collect(),
+        ),
+        f64col(
+            col::event_by_backup("subsonic_deploy"),
+            "1",
+            vec![0.0, 1.0, 0.0, f64::NAN, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        ),
+    ];
+    let meta = Vec::new();
+    let r = crate::build(&input(Source::Memory(&table), &meta)).unwrap();
+    let o = r.onboard.expect("the section is there");
+    let counts: Vec<(u32, usize)> = o.reversals.iter().map(|c| (c.reversals, c.runs)).collect();
+    assert_eq!(counts, vec![(0, 3), (1, 5), (2, 1)]);
+    assert!((o.mean_reversals.unwrap() - 7.0 / 9.0).abs() < 1e-12);
+    let s = o.separation_altitude_m.unwrap();
+    assert_eq!((s.n, s.min, s.max), (9, 500.0, 740.0));
+    assert_eq!(o.backups.len(), 1);
+    let b = &o.backups[0];
+    assert_eq!(
+        (b.event.as_str(), b.fired, b.fired_by_backup),
+        ("subsonic_deploy", 8, 2)
+    );
+    // a campaign without those columns has no such section
+    let bare = crate::build(&input(Source::Memory(&table[..2]), &meta)).unwrap();
+    assert!(bare.onboard.is_none());
 }

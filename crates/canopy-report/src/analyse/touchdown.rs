@@ -85,7 +85,16 @@ pub(super) fn touchdown(input: &Input, t: &Table) -> Vec<TouchdownReport> {
                         crossrange_m: tg.crossrange_m,
                         mean_miss_m: (m[0] - tg.downrange_m).hypot(m[1] - tg.crossrange_m),
                         median_miss_m: st::percentile(&miss, 50.0),
+                        p90_miss_m: st::percentile(&miss, 90.0),
                         p99_miss_m: st::percentile(&miss, 99.0),
+                        within: MISS_RADII_M
+                            .iter()
+                            .map(|r| MissCount {
+                                radius_m: *r,
+                                runs: miss.partition_point(|m| m <= r),
+                                of: miss.len(),
+                            })
+                            .collect(),
                         inside_99: st::is_nondegenerate(cov).then(|| {
                             st::mahalanobis2([tg.downrange_m, tg.crossrange_m], m, cov) <= k99 * k99
                         }),

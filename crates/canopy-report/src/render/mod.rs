@@ -273,6 +273,7 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
     outcomes::loads(r, &mut d);
     outcomes::deployment(r, &mut d);
     spread::touchdown(r, &mut d);
+    spread::onboard(r, &mut d);
     spread::sensitivity(r, &mut d);
     spread::convergence(r, &mut d);
     d

@@ -76,13 +76,27 @@ pub(super) fn touchdown(r: &Report, d: &mut Vec<Block>) {
         ));
         for t in &r.touchdown {
             if let Some(g) = &t.target {
+                let within = g
+                    .within
+                    .iter()
+                    .map(|w| {
+                        format!(
+                            "{} of {} within {} km",
+                            w.runs,
+                            w.of,
+                            format_kilometres(w.radius_m)
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ");
                 d.push(Block::Para(format!(
-                    "{} against the target (lat {:.5} deg, lon {:.5} deg): the mean touchdown is {} km from it; the median miss is {} km and the 99th-percentile miss {} km; the target lies {} the 99 % ellipse.",
+                    "{} against the target (lat {:.5} deg, lon {:.5} deg): the mean touchdown is {} km from it; the median miss is {} km, the 90th-percentile miss {} km and the 99th-percentile miss {} km ({within}); the target lies {} the 99 % ellipse.",
                     t.body,
                     g.latitude_deg,
                     g.longitude_deg,
                     format_kilometres(g.mean_miss_m),
                     format_kilometres(g.median_miss_m),
+                    format_kilometres(g.p90_miss_m),
                     format_kilometres(g.p99_miss_m),
                     match g.inside_99 {
                         Some(true) => "inside",
@@ -93,6 +107,62 @@ pub(super) fn touchdown(r: &Report, d: &mut Vec<Block>) {
             }
         }
         d.extend(figures_of(r, "touchdown"));
+    }
+}
+
+/// The onboard-decisions section: guidance reversals, the chosen separation altitude, backup
+/// triggers (absent when the campaign records none of them).
+pub(super) fn onboard(r: &Report, d: &mut Vec<Block>) {
+    let Some(o) = &r.onboard else {
+        return;
+    };
+    d.push(Block::Heading(
+        2,
+        "Guidance and staging".into(),
+        "onboard".into(),
+    ));
+    d.push(Block::Para("What the vehicle decided on board in each ok run: the bank reversals its entry guidance commanded, the separation height it chose (docs/entry-guidance-design.md section 9), and which events a backup trigger fired instead of their own.".into()));
+    if let Some(mean) = o.mean_reversals {
+        let counts = o
+            .reversals
+            .iter()
+            .map(|c| format!("{}: {} runs", c.reversals, c.runs))
+            .collect::<Vec<_>>()
+            .join(", ");
+        d.push(Block::Para(format!(
+            "Bank reversals per run: {counts} (mean {mean:.2})."
+        )));
+    }
+    if let Some(s) = &o.separation_altitude_m {
+        d.push(Block::Para(format!(
+            "Separation height chosen, above ground: min {} m, p1 {} m, median {} m, p99 {} m, max {} m ({} runs).",
+            num(s.min),
+            num(s.p1),
+            num(s.p50),
+            num(s.p99),
+            num(s.max),
+            s.n
+        )));
+    }
+    if !o.backups.is_empty() {
+        let rows = o
+            .backups
+            .iter()
+            .map(|b| {
+                vec![
+                    b.event.clone(),
+                    b.fired.to_string(),
+                    b.fired_by_backup.to_string(),
+                    pct(b.fired_by_backup as f64 / b.fired.max(1) as f64),
+                ]
+            })
+            .collect();
+        d.push(Block::Table(
+            ["event", "fired (runs)", "by its backup trigger", "fraction"]
+                .map(String::from)
+                .to_vec(),
+            rows,
+        ));
     }
 }
 
