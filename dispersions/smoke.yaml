@@ -34,10 +34,6 @@ parameters:
     # assumption: deploy-trigger Mach error 1-sigma 0.02 (no mortar delay is modelled yet)
     distribution: {type: normal, mean: 0.0, sigma: 0.02}
     bounds: [-0.06, 0.06]
-  - path: events.lander_separation.trigger.below
-    apply: absolute
-    # paper: separation between 800 and 500 m above ground
-    distribution: {type: uniform, min: 500.0, max: 800.0}
   - path: lines.supersonic_riser.stiffness_n_per_m
     apply: scale
     # assumption: textile stiffness scatter 10 % 1-sigma on the paper's 60000 N/m

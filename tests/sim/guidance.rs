@@ -124,7 +124,7 @@ fn nominal_guided_run_reaches_the_reference_deploy_point() {
     assert_eq!(again.position_m, guided.position_m);
 }
 
-fn source() -> &'static canopy_config::ScenarioSource {
+pub(super) fn source() -> &'static canopy_config::ScenarioSource {
     static SRC: OnceLock<canopy_config::ScenarioSource> = OnceLock::new();
     SRC.get_or_init(|| {
         canopy_config::load_source(&repo("scenarios/mars-smart-lander.yaml")).unwrap()
@@ -132,7 +132,7 @@ fn source() -> &'static canopy_config::ScenarioSource {
 }
 
 /// The MSL scenario with YAML edits (the nominal's reference table is kept).
-fn variant(edit: impl Fn(&mut serde_yaml::Value)) -> Scenario {
+pub(super) fn variant(edit: impl Fn(&mut serde_yaml::Value)) -> Scenario {
     let src = source();
     let mut doc = src.document.clone();
     edit(&mut doc);

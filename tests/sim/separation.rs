@@ -3,24 +3,8 @@
 //! determined by the onboard guidance", 800 to 500 m above ground), and the subsonic deploy's
 //! altitude backup trigger.
 
-use crate::scenario::repo;
+use super::guidance::{source, variant};
 use canopy_sim::{Scenario, SeparationChoice, Simulation, StopReason};
-use std::sync::OnceLock;
-
-fn source() -> &'static canopy_config::ScenarioSource {
-    static SRC: OnceLock<canopy_config::ScenarioSource> = OnceLock::new();
-    SRC.get_or_init(|| {
-        canopy_config::load_source(&repo("scenarios/mars-smart-lander.yaml")).unwrap()
-    })
-}
-
-/// The MSL scenario with YAML edits (the nominal's guidance table is kept).
-fn variant(edit: impl Fn(&mut serde_yaml::Value)) -> Scenario {
-    let src = source();
-    let mut doc = src.document.clone();
-    edit(&mut doc);
-    src.build(&doc).unwrap().scenario
-}
 
 /// What a run showed at heatshield jettison and at separation.
 #[derive(Debug)]

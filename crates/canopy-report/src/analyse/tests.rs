@@ -5,8 +5,8 @@ use super::*;
 use crate::Source;
 use canopy_parquet::{TypedColumn, Values, write_table};
 use canopy_summary::Requirement;
-use canopy_summary::columns as col;
 use canopy_summary::column_store::CampaignColumns;
+use canopy_summary::columns as col;
 use canopy_summary::provenance::key;
 use std::path::PathBuf;
 
