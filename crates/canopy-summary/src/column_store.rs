@@ -10,7 +10,7 @@
 //! the directory the caller names) and are removed when the store is dropped.
 
 use crate::SummaryError;
-use crate::parts::{check_range, check_same_campaign, part_files};
+use crate::parts::{campaign_part_files, check_range, check_same_campaign};
 use crate::provenance::meta_value;
 use canopy_parquet::{ColumnInfo, Kind, OpenFile, Values};
 use std::io::{BufReader, BufWriter, Read, Write};
@@ -66,14 +66,7 @@ impl CampaignColumns {
         scratch: &Path,
     ) -> Result<Self, SummaryError> {
         let scratch = Scratch(scratch.to_path_buf());
-        let summary = dir.join("summary");
-        let files = part_files(&summary)?;
-        if files.is_empty() {
-            return Err(SummaryError::Invalid(format!(
-                "{}: no part files",
-                summary.display()
-            )));
-        }
+        let files = campaign_part_files(dir)?;
         let mut first: Option<First> = None;
         let mut ranges: Vec<((u64, u64), PathBuf)> = Vec::new();
         let mut writers: Vec<(PathBuf, BufWriter<std::fs::File>)> = Vec::new();

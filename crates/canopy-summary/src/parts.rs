@@ -29,6 +29,19 @@ pub fn status_counts(table: &[TypedColumn]) -> Option<(u64, u64)> {
     Some((failed, v.len() as u64 - failed))
 }
 
+/// The part files of the campaign in `dir` (its `summary/`), refusing a campaign with none.
+pub fn campaign_part_files(dir: &Path) -> Result<Vec<PathBuf>, SummaryError> {
+    let summary = dir.join("summary");
+    let files = part_files(&summary)?;
+    if files.is_empty() {
+        return Err(SummaryError::Invalid(format!(
+            "{}: no part files",
+            summary.display()
+        )));
+    }
+    Ok(files)
+}
+
 /// The complete part files (`part-*.parquet`, not temporary names) in a summary folder, sorted.
 pub fn part_files(summary: &Path) -> Result<Vec<PathBuf>, SummaryError> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(summary)
@@ -59,14 +72,7 @@ pub fn read_parts(dir: &Path) -> Result<Vec<Part>, SummaryError> {
 /// file's footer is dropped once its columns are read (a wide footer is ~0.7 MB parsed, and a
 /// campaign may have 10^4 part files).
 pub fn read_parts_with(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Result<Vec<Part>, SummaryError> {
-    let summary = dir.join("summary");
-    let files = part_files(&summary)?;
-    if files.is_empty() {
-        return Err(SummaryError::Invalid(format!(
-            "{}: no part files",
-            summary.display()
-        )));
-    }
+    let files = campaign_part_files(dir)?;
     let mut parts: Vec<Part> = Vec::with_capacity(files.len());
     for path in files {
         let table = OpenFile::open(&path)?.read_columns(keep)?;
