@@ -51,17 +51,25 @@ impl AtmosphereTable {
         })
     }
 
-    fn ln_density(&self, h: f64) -> f64 {
+    /// Log-density, temperature and speed of sound at `h`: one search of the shared
+    /// altitude axis for all three.
+    fn sample(&self, h: f64) -> (f64, f64, f64) {
         let x = &self.altitude_m;
+        let (i, f) = self.ln_density.segment(h);
         let y = self.ln_density.y();
         let n = x.len();
-        if n >= 2 && h < x[0] {
+        let ln_rho = if n >= 2 && h < x[0] {
             y[0] + (h - x[0]) * (y[1] - y[0]) / (x[1] - x[0])
         } else if n >= 2 && h > x[n - 1] {
             y[n - 1] + (h - x[n - 1]) * (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2])
         } else {
-            self.ln_density.eval(h)
-        }
+            self.ln_density.at_segment(i, f)
+        };
+        (
+            ln_rho,
+            self.temperature_k.at_segment(i, f),
+            self.speed_of_sound_mps.at_segment(i, f),
+        )
     }
 
     /// Default Mars profile, 0 to 200 km above the reference ellipsoid, built from a published
@@ -182,13 +190,13 @@ impl Atmosphere {
                 .map_or(1.0, |t| t.eval(h_m));
         match &self.model {
             AtmosphereModel::Table(t) => {
-                let rho = t.ln_density(h_m).exp();
-                let temp = t.temperature_k.eval(h_m);
+                let (ln_rho, temp, sound) = t.sample(h_m);
+                let rho = ln_rho.exp();
                 AirState {
                     density_kgpm3: rho * factor,
                     pressure_pa: rho * t.gas_constant_jpkgk * temp,
                     temperature_k: temp,
-                    speed_of_sound_mps: t.speed_of_sound_mps.eval(h_m),
+                    speed_of_sound_mps: sound,
                 }
             }
             AtmosphereModel::Exponential {

@@ -40,7 +40,9 @@ pub struct LineEnd {
 pub struct Balance {
     /// The placement, m.
     pub position_m: Vec3,
-    /// Magnitude of the net spring force left there, N.
+    /// Magnitude of the net spring force left there, N (where the last Newton step, from
+    /// within a micrometre of balance, was taken without evaluating again: the force before
+    /// it, an upper bound).
     pub residual_n: f64,
     /// Whether the residual is within the tolerance (a micrometre of stretch on the taut
     /// lines' summed stiffness; the iteration aims a thousand times lower).
@@ -71,16 +73,21 @@ fn balance_within(
         *l = end.position_m - origin;
     }
     let local = &local[..ends.len()];
-    let energy_grad_hess = |p: &Vec3| -> (f64, Vec3, Mat3, f64) {
+    // energy, gradient, Hessian, summed stiffness of the taut lines, and the distance to the
+    // nearest slack/taut boundary (where the energy's curvature jumps)
+    let energy_grad_hess = |p: &Vec3| -> (f64, Vec3, Mat3, f64, f64) {
         let mut energy = 0.0;
         let mut grad = Vec3::zeros();
         let mut hess = Mat3::zeros();
         let mut k_sum = 0.0;
+        let mut isotropic = 0.0;
+        let mut to_boundary_m = f64::INFINITY;
         for (end, end_local) in ends.iter().zip(local) {
             let l = &lines[end.line];
             let d_vec = end_local - p;
             let d = d_vec.norm();
             let e = d - l.unstretched_length_m;
+            to_boundary_m = to_boundary_m.min(e.abs());
             if e <= 0.0 || d == 0.0 {
                 continue;
             }
@@ -88,14 +95,17 @@ fn balance_within(
             let u = d_vec / d;
             energy += 0.5 * k * e * e;
             grad -= k * e * u;
-            let uut = u * u.transpose();
-            hess += k * ((e / d) * (Mat3::identity() - uut) + uut);
+            // k ((e/d) (I - u u') + u u'): the isotropic part summed apart
+            let ratio = e / d;
+            isotropic += k * ratio;
+            hess += (k * (1.0 - ratio)) * (u * u.transpose());
             k_sum += k;
         }
-        (energy, grad, hess, k_sum)
+        hess += Mat3::identity() * isotropic;
+        (energy, grad, hess, k_sum, to_boundary_m)
     };
     let mut p = Vec3::zeros();
-    let (mut e0, mut g, mut h, mut k_sum) = energy_grad_hess(&p);
+    let (mut e0, mut g, mut h, mut k_sum, mut to_boundary_m) = energy_grad_hess(&p);
     // converge to a nanometre of spring stretch
     let mut converged = false;
     for _ in 0..max_iterations {
@@ -114,14 +124,22 @@ fn balance_within(
             converged = true;
             break;
         }
+        if g.norm() <= 1e-6 * k_sum && 10.0 * dp.norm() < to_boundary_m {
+            // within a micrometre of balance Newton converges quadratically (on the scale of
+            // the shortest line, metres), so this step lands some 1e-12 m from it: take it
+            // without evaluating again, unless it could cross a slack/taut boundary
+            p += dp;
+            converged = true;
+            break;
+        }
         let mut step = 1.0;
         let mut accepted = false;
         for _ in 0..20 {
             let trial = p + dp * step;
-            let (e1, g1, h1, k1) = energy_grad_hess(&trial);
+            let (e1, g1, h1, k1, b1) = energy_grad_hess(&trial);
             if e1 <= e0 + 1e-4 * step * g.dot(&dp) {
                 p = trial;
-                (e0, g, h, k_sum) = (e1, g1, h1, k1);
+                (e0, g, h, k_sum, to_boundary_m) = (e1, g1, h1, k1, b1);
                 accepted = true;
                 break;
             }
@@ -131,7 +149,8 @@ fn balance_within(
             break;
         }
     }
-    // `g` and `k_sum` are those of `p` (or of a point a rounding step away, where it converged)
+    // `g` and `k_sum` are those of `p`, or of the point one last Newton step from it (where it
+    // converged): an upper bound on what is left at `p` then
     let residual_n = g.norm();
     Balance {
         position_m: origin + p,

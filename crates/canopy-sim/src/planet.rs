@@ -189,14 +189,25 @@ impl Planet {
     /// Local north-east-down axes at `g`, as the columns of a matrix in the inertial frame.
     pub fn ned_axes(&self, t_s: f64, g: &Geodetic) -> Mat3 {
         match &self.shape {
-            PlanetShape::Flat(_) => Mat3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0),
+            PlanetShape::Flat(_) => FLAT_NED,
             PlanetShape::Ellipsoid(_) => {
                 let (sl, cl) = g.latitude_rad.sin_cos();
                 let (so, co) = g.longitude_rad.sin_cos();
-                let n = Vec3::new(-sl * co, -sl * so, cl);
-                let e = Vec3::new(-so, co, 0.0);
-                let d = Vec3::new(-cl * co, -cl * so, -sl);
-                self.fixed_to_inertial(t_s) * Mat3::from_columns(&[n, e, d])
+                self.fixed_to_inertial(t_s) * ned_in_fixed((sl, cl, so, co))
+            }
+        }
+    }
+
+    /// [`Planet::geodetic`] and [`Planet::ned_axes`] of inertial position `r` together: one
+    /// frame rotation, and the axes' sines and cosines from the position rather than from the
+    /// angles (the equations of motion need both for every body at every evaluation).
+    pub fn geodetic_and_ned(&self, t_s: f64, r: &Vec3) -> (Geodetic, Mat3) {
+        match &self.shape {
+            PlanetShape::Flat(_) => (self.geodetic(t_s, r), FLAT_NED),
+            PlanetShape::Ellipsoid(e) => {
+                let f2i = self.fixed_to_inertial(t_s);
+                let (g, trig) = ecef_to_geodetic_with_trig(e, &(f2i.transpose() * r));
+                (g, f2i * ned_in_fixed(trig))
             }
         }
     }
@@ -251,7 +262,28 @@ impl Planet {
 }
 
 /// Heikkinen's closed-form planet-fixed to geodetic conversion.
+/// North-east-down axes of the flat planet (x east, y north, z up).
+const FLAT_NED: Mat3 = Mat3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+
+/// North-east-down axes in the planet-fixed frame, from the sines and cosines of latitude and
+/// longitude.
+fn ned_in_fixed((sl, cl, so, co): LatLonTrig) -> Mat3 {
+    let n = Vec3::new(-sl * co, -sl * so, cl);
+    let e = Vec3::new(-so, co, 0.0);
+    let d = Vec3::new(-cl * co, -cl * so, -sl);
+    Mat3::from_columns(&[n, e, d])
+}
+
 fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
+    ecef_to_geodetic_with_trig(e, p).0
+}
+
+/// Sines and cosines of a point's latitude and longitude: `(sin φ, cos φ, sin λ, cos λ)`.
+type LatLonTrig = (f64, f64, f64, f64);
+
+/// [`ecef_to_geodetic`], with the sines and cosines of the angles taken from the same
+/// intermediate quantities the angles come from (no trigonometric calls).
+fn ecef_to_geodetic_with_trig(e: &Ellipsoid, p: &Vec3) -> (Geodetic, LatLonTrig) {
     let a = e.equatorial_radius_m;
     let b = e.polar_radius_m;
     let e2 = e.e2();
@@ -265,11 +297,13 @@ fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
         } else {
             -std::f64::consts::FRAC_PI_2
         };
-        return Geodetic {
+        let (so, co) = lon.sin_cos();
+        let g = Geodetic {
             latitude_rad: lat,
             longitude_rad: lon,
             altitude_m: p.z.abs() - b,
         };
+        return (g, (lat.signum(), 0.0, so, co));
     }
     let z = p.z;
     let f = 54.0 * b * b * z * z;
@@ -290,12 +324,15 @@ fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
     let v = (t * t + (1.0 - e2) * z * z).sqrt();
     let z0 = b * b * z / (a * v);
     let h = u * (1.0 - b * b / (a * v));
-    let lat = (z + ep2 * z0).atan2(rho);
-    Geodetic {
+    let lat_num = z + ep2 * z0;
+    let lat = lat_num.atan2(rho);
+    let hyp = lat_num.hypot(rho);
+    let g = Geodetic {
         latitude_rad: lat,
         longitude_rad: lon,
         altitude_m: h,
-    }
+    };
+    (g, (lat_num / hyp, rho / hyp, p.y / rho, p.x / rho))
 }
 
 #[cfg(test)]
@@ -325,6 +362,29 @@ mod tests {
                 "{} vs {alt}",
                 g2.altitude_m
             );
+        }
+    }
+
+    #[test]
+    fn geodetic_and_ned_together_match_them_apart() {
+        let p = Planet::mars(0.0);
+        for &(lat, lon, alt) in &[
+            (0.3, 1.2, 125e3),
+            (-1.2, -2.0, 2500.0),
+            (0.0, 0.0, 0.0),
+            (1.5, 3.0, 1e5),
+            (-0.0106, 0.3856, 9000.0),
+        ] {
+            let g = Geodetic {
+                latitude_rad: lat,
+                longitude_rad: lon,
+                altitude_m: alt,
+            };
+            let r = p.inertial_position(450.0, &g);
+            let (g2, ned) = p.geodetic_and_ned(450.0, &r);
+            assert_eq!(g2, p.geodetic(450.0, &r));
+            let apart = p.ned_axes(450.0, &g2);
+            assert!((ned - apart).abs().max() < 1e-14, "{ned} vs {apart}");
         }
     }
 

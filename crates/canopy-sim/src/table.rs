@@ -109,10 +109,24 @@ impl Table1 {
 
     /// Interpolated value at `t`.
     pub fn eval(&self, t: f64) -> f64 {
+        let (i, f) = self.segment(t);
+        self.at_segment(i, f)
+    }
+
+    /// The segment holding `t` and the fraction along it (clamped), for tables that share
+    /// this one's breakpoints to interpolate at without searching again ([`Table1::at_segment`]).
+    pub fn segment(&self, t: f64) -> (usize, f64) {
         if self.x.len() == 1 {
+            return (0, 0.0);
+        }
+        locate(&self.x, t)
+    }
+
+    /// The value at a [`Table1::segment`] of a table with the same breakpoints.
+    pub fn at_segment(&self, i: usize, f: f64) -> f64 {
+        if self.y.len() == 1 {
             return self.y[0];
         }
-        let (i, f) = locate(&self.x, t);
         self.y[i] + f * (self.y[i + 1] - self.y[i])
     }
 

@@ -71,6 +71,11 @@ pub enum StepFailure {
     },
 }
 
+// Step-size control: safety factor and the bounds on one step's change.
+const SAFETY: f64 = 0.9;
+const MAX_GROWTH: f64 = 5.0;
+const MAX_SHRINK: f64 = 0.2;
+
 // Dormand-Prince 5(4) tableau.
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -140,6 +145,8 @@ pub struct SolverStats {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
+    /// Evaluations of the line tensions alone (the peak-load search between samples).
+    pub line_evals: usize,
 }
 
 /// Integrator state and work buffers.
@@ -152,10 +159,11 @@ pub struct Solver {
     pub atol: Vec<f64>,
     /// Per-component relative tolerance (0 turns it off for that component).
     pub rtol: Vec<f64>,
-    /// The components the error norm is taken over (all, unless [`Solver::set_live`] says
-    /// otherwise): components with no motion of their own (a body not flying yet or landed, a
-    /// node's placement slots) would otherwise dilute the RMS norm, and the tolerance actually
-    /// held would depend on how many bodies a scenario declares.
+    /// The components the step advances and the error norm is taken over (all, unless
+    /// [`Solver::set_live`] says otherwise): components with no motion of their own (a body
+    /// not flying yet or landed, a node's placement slots) would otherwise dilute the RMS
+    /// norm, and the tolerance actually held would depend on how many bodies a scenario
+    /// declares.
     live: Vec<usize>,
     h_next: f64,
     dense: DenseStep,
@@ -188,7 +196,9 @@ impl Solver {
         }
     }
 
-    /// Takes the error norm over `live` only (component indices, each below the state size).
+    /// Takes the error norm over `live` only (component indices, each below the state size),
+    /// and steps only those: every other component must have a zero derivative (it is carried
+    /// over unchanged, as the step would leave it).
     pub fn set_live(&mut self, live: impl IntoIterator<Item = usize>) {
         self.live.clear();
         self.live.extend(live);
@@ -245,6 +255,7 @@ impl Solver {
                 ..
             } => {
                 let mut h = self.h_next.min(max_step_s);
+                let mut rejected = false;
                 loop {
                     let last = t + h >= t_max;
                     if last {
@@ -257,9 +268,15 @@ impl Solver {
                             return Err(StepFailure::NonFinite { t_s: t });
                         }
                         self.stats.rejected += 1;
+                        rejected = true;
                         h *= 0.1;
                         continue;
                     }
+                    // h_new = 0.9 h err^-1/5, with no growth straight after a rejection: where
+                    // the line modes' stability rather than accuracy sets the step, growing
+                    // again at once is rejected again. (A PI controller, DOPRI5's β = 0.04,
+                    // was measured too: 1 % more instructions over 10 MSL runs.)
+                    let fac_error = err.powf(0.2);
                     if err <= 1.0 {
                         // FSAL: k7 is f(t + h, y_new)
                         f_new.copy_from_slice(&self.k[6]);
@@ -267,11 +284,14 @@ impl Solver {
                         let [_, k2, k3, k4, k5, k6, k7] = &self.k;
                         self.dense
                             .dormand_prince(t, h, y, f0, y_new, [k2, k3, k4, k5, k6, k7]);
-                        let fac = if err == 0.0 {
-                            5.0
+                        let mut fac = if err == 0.0 {
+                            MAX_GROWTH
                         } else {
-                            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                            (SAFETY / fac_error).clamp(MAX_SHRINK, MAX_GROWTH)
                         };
+                        if rejected {
+                            fac = fac.min(1.0);
+                        }
                         // a step shortened to land on t_max says nothing about the next size
                         if !last || fac < 1.0 {
                             self.h_next = (h * fac).min(max_step_s);
@@ -279,9 +299,9 @@ impl Solver {
                         return Ok(h);
                     }
                     self.stats.rejected += 1;
-                    let fac = (0.9 * err.powf(-0.2)).clamp(0.1, 1.0);
+                    rejected = true;
                     let tried = h;
-                    h *= fac;
+                    h *= (SAFETY / fac_error).max(MAX_SHRINK);
                     if h < min_step_s {
                         let worst = self.worst_component(y, f0, tried, y_new);
                         return Err(StepFailure::StepTooSmall {
@@ -341,7 +361,8 @@ impl Solver {
         worst.0
     }
 
-    /// Dormand-Prince stages; returns the scaled error norm.
+    /// Dormand-Prince stages; returns the scaled error norm. Only the live components are
+    /// stepped: the others have no derivative and are carried over as they are.
     fn dopri<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -351,31 +372,33 @@ impl Solver {
         h: f64,
         y_out: &mut [f64],
     ) -> f64 {
-        let n = y.len();
         let [_, k2, k3, k4, k5, k6, k7] = &mut self.k;
         let tmp = &mut self.tmp;
-        for i in 0..n {
+        let live = &self.live;
+        tmp.copy_from_slice(y);
+        y_out.copy_from_slice(y);
+        for &i in live {
             tmp[i] = y[i] + h * A21 * f0[i];
         }
         sys.rhs(t + C2 * h, tmp, k2);
-        for i in 0..n {
+        for &i in live {
             tmp[i] = y[i] + h * (A31 * f0[i] + A32 * k2[i]);
         }
         sys.rhs(t + C3 * h, tmp, k3);
-        for i in 0..n {
+        for &i in live {
             tmp[i] = y[i] + h * (A41 * f0[i] + A42 * k2[i] + A43 * k3[i]);
         }
         sys.rhs(t + C4 * h, tmp, k4);
-        for i in 0..n {
+        for &i in live {
             tmp[i] = y[i] + h * (A51 * f0[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
         sys.rhs(t + C5 * h, tmp, k5);
-        for i in 0..n {
+        for &i in live {
             tmp[i] =
                 y[i] + h * (A61 * f0[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         sys.rhs(t + h, tmp, k6);
-        for i in 0..n {
+        for &i in live {
             y_out[i] =
                 y[i] + h * (A71 * f0[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
@@ -383,14 +406,14 @@ impl Solver {
         sys.rhs(t + h, y_out, k7);
         self.stats.rhs_evals += 1;
         let mut sum = 0.0;
-        for &i in &self.live {
+        for &i in live {
             let e =
                 h * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
             let sc = self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs());
             let r = e / sc;
             sum += r * r;
         }
-        (sum / self.live.len().max(1) as f64).sqrt()
+        (sum / live.len().max(1) as f64).sqrt()
     }
 }
 

@@ -1,7 +1,9 @@
 //! The equations of motion: kinematics and air data of every flying body, node placement, line
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
-use super::state::{BODY_SLOTS, BankHold, DiscreteState, NodeLine, body_offset, node_slot};
+use super::state::{
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, NodeLine, body_offset, node_slot,
+};
 use crate::aero::AeroModel;
 use crate::control;
 use crate::integrator::OdeSystem;
@@ -174,36 +176,19 @@ pub(crate) fn evaluate(
     dy: &mut [f64],
     eval: &mut Evaluation,
 ) {
-    let body_count = scenario.bodies.len();
     let planet = &scenario.planet;
-    let omega_p = planet.omega();
     dy.iter_mut().for_each(|d| *d = 0.0);
     // 1. kinematics, air data, gravity
     for (bi, status) in discrete.bodies.iter().enumerate() {
         if !status.active {
             continue;
         }
-        let o = body_offset(bi);
         let body = &mut eval.bodies[bi];
-        if let Some(l) = &status.landed {
-            let f2i = planet.fixed_to_inertial(t);
-            body.position = f2i * l.position_fixed;
-            body.velocity = omega_p.cross(&body.position);
-            body.rotation = f2i * l.attitude_fixed;
-            body.omega_i = omega_p;
-            body.omega_b = body.rotation.transpose() * omega_p;
-        } else {
-            body.position = vec3_at(y, o);
-            body.velocity = vec3_at(y, o + 3);
-            let q = Quat::from_slice(&y[o + 6..o + 10]);
-            body.rotation = q.normalized().to_matrix();
-            body.omega_b = vec3_at(y, o + 10);
-            body.omega_i = body.rotation * body.omega_b;
-        }
-        body.geo = planet.geodetic(t, &body.position);
+        body_kinematics(scenario, t, y, bi, status, body);
+        let (geo, ned) = planet.geodetic_and_ned(t, &body.position);
+        body.geo = geo;
         body.height_agl_m = body.geo.altitude_m - planet.ground_altitude_m;
         let air = scenario.atmosphere.air(body.geo.altitude_m);
-        let ned = planet.ned_axes(t, &body.geo);
         body.down_i = ned.column(2).into_owned();
         let [we, wn, wu] = scenario.atmosphere.wind_enu(body.geo.altitude_m);
         let wind_i = ned * Vec3::new(wn, we, -wu);
@@ -215,74 +200,176 @@ pub(crate) fn evaluate(
         body.moment_b = Vec3::zeros();
         body.aero_force_n = 0.0;
     }
-    // 2. node placement and velocity
-    eval.node_failure = None;
-    let mut ends = std::mem::take(&mut eval.node_ends);
-    for (ni, lines) in discrete.node_lines.iter().enumerate() {
-        let guess = node_slot(y, body_count, ni);
-        ends.clear();
-        for &NodeLine {
-            line,
-            node_is_end_a,
-        } in lines
-        {
-            if !discrete.line_connected[line] {
-                continue;
-            }
-            let l = &scenario.lines[line];
-            let far = if node_is_end_a { &l.b } else { &l.a };
-            if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
-                ends.push(LineEnd {
-                    line,
-                    position_m: end.position,
-                    velocity_mps: end.velocity,
-                });
-            }
-        }
-        if ends.is_empty() {
-            eval.node_position[ni] = guess;
-            eval.node_velocity[ni] = Vec3::zeros();
-        } else {
-            // the node rides with its lines: start from where their far ends' mean motion
-            // has carried the last placement (a function of t and y alone)
-            let drift = ends.iter().map(|e| e.velocity_mps).sum::<Vec3>() / ends.len() as f64;
-            let guess = guess + drift * (t - discrete.nodes_placed_at_s);
-            let balance = static_balance(&scenario.lines, &guess, &ends);
-            if !balance.converged && eval.node_failure.is_none() {
-                eval.node_failure = Some((ni, balance.residual_n));
-            }
-            let p = balance.position_m;
-            eval.node_position[ni] = p;
-            eval.node_velocity[ni] = node_velocity(&scenario.lines, &p, &ends);
+    // 2. node placement and velocity, 3. line tensions
+    place_nodes(scenario, discrete, t, y, eval);
+    apply_line_tensions(scenario, discrete, eval);
+    body_loads_and_derivatives(scenario, discrete, t, y, dy, eval);
+}
+
+/// The tension of line `line` alone at `(t, y)`: the bodies' kinematics, the placement of the
+/// nodes at the line's ends, and the line, without the air data, aerodynamics, control, other
+/// nodes or derivatives it does not depend on. What the peak-load search evaluates between
+/// samples. Leaves `eval` partly filled (only the searcher reads it).
+pub(crate) fn evaluate_line_tension(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    t: f64,
+    y: &[f64],
+    eval: &mut Evaluation,
+    line: usize,
+) -> f64 {
+    for (bi, status) in discrete.bodies.iter().enumerate() {
+        if status.active {
+            body_kinematics(scenario, t, y, bi, status, &mut eval.bodies[bi]);
         }
     }
-    eval.node_ends = ends;
-    // 3. line tensions
-    for (li, l) in scenario.lines.iter().enumerate() {
-        let end_a = endpoint_state(scenario, discrete, eval, &l.a);
-        let end_b = endpoint_state(scenario, discrete, eval, &l.b);
-        let (Some(a), Some(b)) = (end_a, end_b) else {
-            eval.lines[li] = LineEval::default();
+    let l = &scenario.lines[line];
+    for end in [&l.a, &l.b] {
+        if let Endpoint::Node(n) = end {
+            place_node(scenario, discrete, t, y, eval, n.0);
+        }
+    }
+    line_tension(scenario, discrete, eval, line).map_or(0.0, |(tension, _, _, _)| tension)
+}
+
+/// Position, velocity, attitude and rates of an active body from the state (a landed body
+/// from where it landed, turning with the planet).
+fn body_kinematics(
+    scenario: &Scenario,
+    t: f64,
+    y: &[f64],
+    bi: usize,
+    status: &BodyStatus,
+    body: &mut BodyEval,
+) {
+    let planet = &scenario.planet;
+    if let Some(l) = &status.landed {
+        let f2i = planet.fixed_to_inertial(t);
+        let omega_p = planet.omega();
+        body.position = f2i * l.position_fixed;
+        body.velocity = omega_p.cross(&body.position);
+        body.rotation = f2i * l.attitude_fixed;
+        body.omega_i = omega_p;
+        body.omega_b = body.rotation.transpose() * omega_p;
+    } else {
+        let o = body_offset(bi);
+        body.position = vec3_at(y, o);
+        body.velocity = vec3_at(y, o + 3);
+        let q = Quat::from_slice(&y[o + 6..o + 10]);
+        body.rotation = q.normalized().to_matrix();
+        body.omega_b = vec3_at(y, o + 10);
+        body.omega_i = body.rotation * body.omega_b;
+    }
+}
+
+/// Places every node joined to a connected line where its lines balance, and its velocity.
+fn place_nodes(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    t: f64,
+    y: &[f64],
+    eval: &mut Evaluation,
+) {
+    eval.node_failure = None;
+    for ni in 0..discrete.node_lines.len() {
+        place_node(scenario, discrete, t, y, eval, ni);
+    }
+}
+
+/// Places node `ni` where its connected lines balance, and finds its velocity; a node whose
+/// placement does not converge is noted in `eval.node_failure`.
+fn place_node(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    t: f64,
+    y: &[f64],
+    eval: &mut Evaluation,
+    ni: usize,
+) {
+    let guess = node_slot(y, scenario.bodies.len(), ni);
+    let mut ends = std::mem::take(&mut eval.node_ends);
+    ends.clear();
+    for &NodeLine {
+        line,
+        node_is_end_a,
+    } in &discrete.node_lines[ni]
+    {
+        if !discrete.line_connected[line] {
             continue;
-        };
-        let dv = b.position - a.position;
-        let d = dv.norm();
-        let u = if d > 0.0 { dv / d } else { Vec3::zeros() };
-        let ext = d - l.unstretched_length_m;
-        let rate = u.dot(&(b.velocity - a.velocity));
-        let tension = if discrete.line_connected[li] {
-            l.law.tension(ext, rate, l.unstretched_length_m)
-        } else {
-            0.0
-        };
-        eval.lines[li] = LineEval {
-            present: true,
-            extension_m: ext,
-            tension_n: tension,
+        }
+        let l = &scenario.lines[line];
+        let far = if node_is_end_a { &l.b } else { &l.a };
+        if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
+            ends.push(LineEnd {
+                line,
+                position_m: end.position,
+                velocity_mps: end.velocity,
+            });
+        }
+    }
+    if ends.is_empty() {
+        eval.node_position[ni] = guess;
+        eval.node_velocity[ni] = Vec3::zeros();
+    } else {
+        // the node rides with its lines: start from where their far ends' mean motion
+        // has carried the last placement (a function of t and y alone). (The node's own
+        // velocity at the last placement was tried instead: 5 % more instructions.)
+        let drift = ends.iter().map(|e| e.velocity_mps).sum::<Vec3>() / ends.len() as f64;
+        let guess = guess + drift * (t - discrete.nodes_placed_at_s);
+        let balance = static_balance(&scenario.lines, &guess, &ends);
+        if !balance.converged && eval.node_failure.is_none() {
+            eval.node_failure = Some((ni, balance.residual_n));
+        }
+        let p = balance.position_m;
+        eval.node_position[ni] = p;
+        eval.node_velocity[ni] = node_velocity(&scenario.lines, &p, &ends);
+    }
+    eval.node_ends = ends;
+}
+
+/// Line `li`'s tension, its direction from end a to end b, and what its ends are attached to;
+/// none if an end's body does not fly.
+fn line_tension(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    eval: &mut Evaluation,
+    li: usize,
+) -> Option<(f64, Vec3, Option<Attachment>, Option<Attachment>)> {
+    let l = &scenario.lines[li];
+    let end_a = endpoint_state(scenario, discrete, eval, &l.a);
+    let end_b = endpoint_state(scenario, discrete, eval, &l.b);
+    let (Some(a), Some(b)) = (end_a, end_b) else {
+        eval.lines[li] = LineEval::default();
+        return None;
+    };
+    let dv = b.position - a.position;
+    let d = dv.norm();
+    let u = if d > 0.0 { dv / d } else { Vec3::zeros() };
+    let ext = d - l.unstretched_length_m;
+    let rate = u.dot(&(b.velocity - a.velocity));
+    let tension = if discrete.line_connected[li] {
+        l.law.tension(ext, rate, l.unstretched_length_m)
+    } else {
+        0.0
+    };
+    eval.lines[li] = LineEval {
+        present: true,
+        extension_m: ext,
+        tension_n: tension,
+    };
+    Some((tension, u, a.attached, b.attached))
+}
+
+/// Every line's tension, applied to the bodies at its ends.
+fn apply_line_tensions(scenario: &Scenario, discrete: &DiscreteState, eval: &mut Evaluation) {
+    for li in 0..scenario.lines.len() {
+        let Some((tension, u, attached_a, attached_b)) = line_tension(scenario, discrete, eval, li)
+        else {
+            continue;
         };
         if tension > 0.0 {
             let f = u * tension; // pulls end a toward b
-            for (end, force) in [(a.attached, f), (b.attached, -f)] {
+            for (end, force) in [(attached_a, f), (attached_b, -f)] {
                 if let Some(Attachment { body, arm }) = end {
                     let body = &mut eval.bodies[body];
                     body.force_i += force;
@@ -291,6 +378,18 @@ pub(crate) fn evaluate(
             }
         }
     }
+}
+
+/// Aerodynamics, control and thrust of every flying body, then its state derivative.
+fn body_loads_and_derivatives(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    t: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    eval: &mut Evaluation,
+) {
+    let planet = &scenario.planet;
     // 4. aerodynamics and control, 5. derivatives
     for (bi, status) in discrete.bodies.iter().enumerate() {
         if !status.flying() {

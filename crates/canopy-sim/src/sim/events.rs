@@ -93,6 +93,14 @@ impl Simulation {
         }
     }
 
+    /// Whether the condition holds past its threshold at `g`, not merely on it. A value sitting
+    /// exactly on the threshold (a crossing located to the last bit lands there) has not
+    /// crossed it: a condition armed at that instant, or watched from there, fires only once
+    /// the value moves into it.
+    pub(super) fn is_met_strictly(&self, watch: Watch, g: f64) -> bool {
+        g != 0.0 && self.is_met(watch, g)
+    }
+
     /// The conditions that should be watched now.
     fn armed(&self) -> Vec<Watch> {
         let mut w = Vec::new();
@@ -125,7 +133,8 @@ impl Simulation {
     }
 
     /// After a state change: fires every condition that now holds but did not before (or is
-    /// newly armed and holds), in order, until none is left; then records the watch values.
+    /// newly armed and holds past its threshold), in order, until none is left; then records
+    /// the watch values.
     /// Returns the name of the first event fired.
     pub(super) fn rearm_and_fire(&mut self) -> Result<Option<String>, SimError> {
         let mut first = None;
@@ -141,8 +150,8 @@ impl Simulation {
                 }
                 let before = self.watches.iter().find(|(x, _)| x == w).map(|(_, g0)| *g0);
                 let crossed = match before {
-                    None => true,
-                    Some(g0) => !self.is_met(*w, g0),
+                    None => self.is_met_strictly(*w, g),
+                    Some(g0) => !self.is_met_strictly(*w, g0),
                 };
                 if crossed {
                     to_fire = Some(*w);

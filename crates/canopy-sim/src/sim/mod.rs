@@ -17,6 +17,7 @@ mod error;
 mod events;
 mod guidance;
 mod history;
+mod line_topology;
 mod observe;
 mod recontact;
 mod state;
@@ -72,8 +73,6 @@ pub struct Simulation {
     y_new: Vec<f64>,
     f_new: Vec<f64>,
     y_trial: Vec<f64>,
-    /// Work buffer for the derivative at an observer's trial point.
-    f_trial: Vec<f64>,
     solver: Solver,
     /// The continuous extension of the step before the last (line peaks search across two).
     previous_dense: DenseStep,
@@ -230,7 +229,6 @@ impl Simulation {
             y_new: vec![0.0; n],
             f_new: vec![0.0; n],
             y_trial: vec![0.0; n],
-            f_trial: vec![0.0; n],
             solver,
             previous_dense: DenseStep::new(n),
             last_event_s: f64::NEG_INFINITY,
@@ -481,6 +479,7 @@ impl Simulation {
         for (ni, p) in self.eval.node_position.iter().enumerate() {
             set_node_slot(&mut self.y, body_count, ni, p);
         }
+
         self.discrete.nodes_placed_at_s = self.t;
     }
 
@@ -561,7 +560,7 @@ impl Simulation {
             let Some(g1) = self.watch_value(w, t1, &self.eval) else {
                 continue;
             };
-            if self.is_met(w, g0) || !self.is_met(w, g1) {
+            if self.is_met_strictly(w, g0) || !self.is_met(w, g1) {
                 continue;
             }
             let t_root = self.locate(w, t0, g0, t1, g1);

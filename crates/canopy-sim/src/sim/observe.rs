@@ -2,7 +2,7 @@
 //!
 //! Line loads are located in continuous time: the tension is sampled at every accepted point,
 //! and around each sampled local maximum the true maximum is found on the steps' continuous
-//! extension (golden-section search over the two steps around it), so a peak does not depend
+//! extension (Brent's search over the two steps around it, on that line's tension alone), so a peak does not depend
 //! on where the steps happened to end.
 //!
 //! Snatch and opening (after line stretch of the observed chute, `start_inflation`):
@@ -14,7 +14,7 @@
 //!   if there is none (a snatch in vacuum decays without another maximum).
 
 use super::Simulation;
-use super::dynamics::evaluate;
+use super::dynamics::evaluate_line_tension;
 use crate::integrator::DenseStep;
 use crate::output::{EndReason, LineLoads, RunOutput};
 
@@ -177,71 +177,99 @@ impl LineObserverState {
     }
 }
 
-/// Maximum of `f` over `[a, c]` given an interior `b` with `f(b) >= f(a), f(c)`, by golden-
-/// section search to a bracket of `1e-6 (c - a)` (or 60 iterations); returns the best point
-/// seen.
-fn golden_max(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, fb: f64, c: f64) -> (f64, f64) {
-    const INV_PHI: f64 = 0.618_033_988_749_894_8;
+/// Maximum of `f` over `[a, c]` given an interior `b` with `f(b) >= f(a), f(c)`, by Brent's
+/// method (parabolic interpolation safeguarded by golden sections; Brent, *Algorithms for
+/// Minimization without Derivatives*, 1973, ch. 5) to a bracket of about `1e-6 (c - a)`;
+/// returns the best point seen. A smooth peak takes 5-10 evaluations where golden sections
+/// alone took about 30.
+fn brent_max(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, fb: f64, c: f64) -> (f64, f64) {
+    const CGOLD: f64 = 0.381_966_011_250_105_1;
+    // Brent's test stops with the bracket within about four times this
+    let tol1 = 0.25e-6 * (c - a);
+    let tol2 = 2.0 * tol1;
     let (mut lo, mut hi) = (a, c);
-    let mut best = (b, fb);
-    let tol = 1e-6 * (c - a);
-    // start from the golden points of the whole bracket; keep the sampled middle as a floor
-    let mut x1 = hi - INV_PHI * (hi - lo);
-    let mut x2 = lo + INV_PHI * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    // at most 60 iterations (0.618^60 ~ 3e-13): a bracket below the resolution of t never shrinks
-    for _ in 0..60 {
-        if hi - lo <= tol {
+    // minimise -f: x the best point, w the second best, v the previous w
+    let (mut x, mut w, mut v) = (b, b, b);
+    let (mut fx, mut fw, mut fv) = (-fb, -fb, -fb);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if (x - m).abs() <= tol2 - 0.5 * (hi - lo) {
             break;
         }
-        if f1 >= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - INV_PHI * (hi - lo);
-            f1 = f(x1);
+        let mut parabolic = false;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let e_before = e;
+            e = d;
+            if p.abs() < (0.5 * q * e_before).abs() && p > q * (lo - x) && p < q * (hi - x) {
+                d = p / q;
+                let u = x + d;
+                if u - lo < tol2 || hi - u < tol2 {
+                    d = tol1.copysign(m - x);
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x >= m { lo - x } else { hi - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 {
+            x + d
         } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + INV_PHI * (hi - lo);
-            f2 = f(x2);
+            x + tol1.copysign(d)
+        };
+        let fu = -f(u);
+        if fu <= fx {
+            if u >= x {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                lo = u;
+            } else {
+                hi = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    for (x, v) in [(x1, f1), (x2, f2)] {
-        if v > best.1 {
-            best = (x, v);
-        }
-    }
-    best
+    (x, -fx)
 }
 
 impl Simulation {
     /// Tension of line `line` at time `t` inside the last two steps, from their continuous
     /// extensions (evaluated with the current discrete state).
-    fn tension_between_samples(
-        &mut self,
-        line: usize,
-        t: f64,
-        y: &mut [f64],
-        dy: &mut [f64],
-    ) -> f64 {
+    fn tension_between_samples(&mut self, line: usize, t: f64, y: &mut [f64]) -> f64 {
         let dense: &DenseStep = if t < self.previous_dense.end_s() {
             &self.previous_dense
         } else {
             self.solver.dense()
         };
         dense.state(t, y);
-        evaluate(
+        self.solver.stats.line_evals += 1;
+        evaluate_line_tension(
             &self.scenario,
             &self.discrete,
             t,
             y,
-            dy,
             &mut self.side_eval,
-        );
-        self.solver.stats.rhs_evals += 1;
-        self.side_eval.lines[line].tension_n
+            line,
+        )
     }
 
     /// Updates observers from the evaluation at the current point.
@@ -249,7 +277,6 @@ impl Simulation {
         let t = self.t;
         let mut line_observers = std::mem::take(&mut self.line_observers);
         let mut y = std::mem::take(&mut self.y_trial);
-        let mut dy = std::mem::take(&mut self.f_trial);
         for (li, o) in line_observers.iter_mut().enumerate() {
             if !self.discrete.line_connected[li]
                 && self.eval.lines[li].tension_n == 0.0
@@ -287,8 +314,8 @@ impl Simulation {
                         && self.solver.dense().start_s() == t1
                         && self.last_event_s < t1;
                     let (tp, vp) = if searchable {
-                        golden_max(
-                            |tt| self.tension_between_samples(li, tt, &mut y, &mut dy),
+                        brent_max(
+                            |tt| self.tension_between_samples(li, tt, &mut y),
                             t0,
                             t1,
                             v1,
@@ -308,7 +335,6 @@ impl Simulation {
         }
         self.line_observers = line_observers;
         self.y_trial = y;
-        self.f_trial = dy;
         self.observe_recontact();
     }
 
@@ -358,5 +384,37 @@ impl Simulation {
             separation: self.separation,
             history: self.history.map(|h| h.data),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::brent_max;
+
+    #[test]
+    fn brent_finds_a_smooth_peak_to_the_bracket_in_a_few_evaluations() {
+        // a snatch-like pulse, peak at t = 0.0371 s, sampled at 0, 0.04, 0.1
+        let peak = |t: f64| 3.0e4 * (-((t - 0.0371) / 0.02).powi(2)).exp();
+        let mut calls = 0;
+        let (tp, vp) = brent_max(
+            |t| {
+                calls += 1;
+                peak(t)
+            },
+            0.0,
+            0.04,
+            peak(0.04),
+            0.1,
+        );
+        assert!((tp - 0.0371).abs() < 1e-6 * 0.1, "{tp}");
+        assert!((vp - 3.0e4).abs() < 1e-6, "{vp}");
+        assert!(calls <= 15, "{calls} evaluations");
+    }
+
+    #[test]
+    fn brent_keeps_the_sampled_middle_when_it_is_the_maximum() {
+        // a kink at the middle sample (a line going taut): nothing in the bracket beats it
+        let (tp, vp) = brent_max(|t: f64| 1.0 - (t - 0.5).abs(), 0.0, 0.5, 1.0, 1.0);
+        assert_eq!((tp, vp), (0.5, 1.0));
     }
 }

@@ -26,6 +26,7 @@
 //! samples, then golden-section around the smallest.
 
 use super::Simulation;
+use super::line_topology::{joined_by_line, line_attached_to, line_deployed, tied_for_good};
 use super::state::{DiscreteState, body_offset};
 use crate::geometry::{Placed, Shape, clearance};
 use crate::math::{Quat, Vec3};
@@ -146,98 +147,6 @@ pub(crate) fn watched_pairs(scenario: &Scenario) -> Vec<PairWatch> {
     pairs
 }
 
-/// Whether line `line` hangs on body `body` from the moment the body exists to the end: one of
-/// its ends (or, through a node, one of its neighbours' far ends) is on a part that stays on it.
-fn tied_for_good(scenario: &Scenario, line: usize, body: usize) -> bool {
-    // a part stays on a body for good if the body is its only carrier, or if the body was
-    // made by a detach and no other detached body takes the part from it
-    let stays = |e: &Endpoint| match e {
-        Endpoint::Part { part, .. } => {
-            let carriers: Vec<usize> = (0..scenario.bodies.len())
-                .filter(|&i| scenario.bodies[i].parts.contains(part))
-                .collect();
-            carriers.contains(&body)
-                && (carriers.len() == 1
-                    || (scenario.bodies[body].initial.is_none()
-                        && carriers
-                            .iter()
-                            .all(|&i| i == body || scenario.bodies[i].initial.is_some())))
-        }
-        Endpoint::Node(_) => false,
-    };
-    let l = &scenario.lines[line];
-    [&l.a, &l.b].into_iter().any(|e| match e {
-        Endpoint::Part { .. } => stays(e),
-        Endpoint::Node(n) => scenario.lines.iter().enumerate().any(|(i, other)| {
-            i != line
-                && (matches!(other.a, Endpoint::Node(m) if m == *n) && stays(&other.b)
-                    || matches!(other.b, Endpoint::Node(m) if m == *n) && stays(&other.a))
-        }),
-    })
-}
-
-/// Whether line `line` hangs on body `body` now: one of its ends is on a part the body
-/// carries, or on a node that another line joins to the body.
-fn line_attached_to(
-    scenario: &Scenario,
-    discrete: &DiscreteState,
-    line: usize,
-    body: usize,
-) -> bool {
-    let on_body = |e: &Endpoint| match e {
-        Endpoint::Part { part, .. } => discrete.owner[part.0].is_some_and(|b| b.0 == body),
-        Endpoint::Node(_) => false,
-    };
-    let l = &scenario.lines[line];
-    if on_body(&l.a) || on_body(&l.b) {
-        return true;
-    }
-    [&l.a, &l.b].into_iter().any(|e| match e {
-        Endpoint::Node(n) => discrete.node_lines[n.0].iter().any(|nl| {
-            let other = &scenario.lines[nl.line];
-            nl.line != line && (on_body(&other.a) || on_body(&other.b))
-        }),
-        Endpoint::Part { .. } => false,
-    })
-}
-
-/// Bodies a line's end hangs on: its part's body, or for a node every body its other lines
-/// reach directly.
-fn end_bodies(
-    scenario: &Scenario,
-    discrete: &DiscreteState,
-    line: usize,
-    end: &Endpoint,
-) -> Vec<usize> {
-    let part_body = |e: &Endpoint| match e {
-        Endpoint::Part { part, .. } => discrete.owner[part.0].map(|b| b.0),
-        Endpoint::Node(_) => None,
-    };
-    match end {
-        Endpoint::Part { .. } => part_body(end).into_iter().collect(),
-        Endpoint::Node(n) => discrete.node_lines[n.0]
-            .iter()
-            .filter(|nl| nl.line != line)
-            .filter_map(|nl| {
-                let other = &scenario.lines[nl.line];
-                part_body(if nl.node_is_end_a { &other.b } else { &other.a })
-            })
-            .collect(),
-    }
-}
-
-/// Whether a connected line joins bodies `a` and `b` (directly or through a node).
-fn joined_by_line(scenario: &Scenario, discrete: &DiscreteState, a: usize, b: usize) -> bool {
-    (0..scenario.lines.len()).any(|l| {
-        let line = &scenario.lines[l];
-        let ends_a = end_bodies(scenario, discrete, l, &line.a);
-        let ends_b = end_bodies(scenario, discrete, l, &line.b);
-        discrete.line_connected[l]
-            && ((ends_a.contains(&a) && ends_b.contains(&b))
-                || (ends_a.contains(&b) && ends_b.contains(&a)))
-    })
-}
-
 /// Whether a pair is over: both members landed, or one landed with a line joining them (a
 /// canopy settling over the body it lowered is not a recontact).
 fn pair_over(scenario: &Scenario, discrete: &DiscreteState, pair: &PairWatch) -> bool {
@@ -250,15 +159,6 @@ fn pair_over(scenario: &Scenario, discrete: &DiscreteState, pair: &PairWatch) ->
         }
         Other::Line(_) => false,
     }
-}
-
-/// A line is deployed (has geometry of its own) once its two ends hang on different bodies;
-/// before that it is stowed inside the one body that carries both.
-fn line_deployed(scenario: &Scenario, discrete: &DiscreteState, line: usize) -> bool {
-    let l = &scenario.lines[line];
-    let a = end_bodies(scenario, discrete, line, &l.a);
-    let b = end_bodies(scenario, discrete, line, &l.b);
-    a.iter().any(|x| b.iter().any(|y| x != y))
 }
 
 /// The pairs a run of `scenario` reports, in the order of `RunOutput::clearances`: body,
