@@ -198,16 +198,17 @@ impl Planet {
         }
     }
 
-    /// [`Planet::geodetic`] and [`Planet::ned_axes`] of inertial position `r` together: one
-    /// frame rotation, and the axes' sines and cosines from the position rather than from the
-    /// angles (the equations of motion need both for every body at every evaluation).
-    pub fn geodetic_and_ned(&self, t_s: f64, r: &Vec3) -> (Geodetic, Mat3) {
+    /// The altitude of inertial position `r` and the local north-east-down axes there (as
+    /// [`Planet::geodetic`] and [`Planet::ned_axes`] give them), without the latitude and
+    /// longitude themselves: one frame rotation and no trigonometric calls, for the equations
+    /// of motion, which need these two for every body at every evaluation.
+    pub fn altitude_and_ned(&self, t_s: f64, r: &Vec3) -> (f64, Mat3) {
         match &self.shape {
-            PlanetShape::Flat(_) => (self.geodetic(t_s, r), FLAT_NED),
+            PlanetShape::Flat(_) => (r.z, FLAT_NED),
             PlanetShape::Ellipsoid(e) => {
                 let f2i = self.fixed_to_inertial(t_s);
-                let (g, trig) = ecef_to_geodetic_with_trig(e, &(f2i.transpose() * r));
-                (g, f2i * ned_in_fixed(trig))
+                let (altitude_m, trig) = ecef_altitude_and_trig(e, &(f2i.transpose() * r));
+                (altitude_m, f2i * ned_in_fixed(trig))
             }
         }
     }
@@ -275,35 +276,77 @@ fn ned_in_fixed((sl, cl, so, co): LatLonTrig) -> Mat3 {
 }
 
 fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
-    ecef_to_geodetic_with_trig(e, p).0
+    let lon = p.y.atan2(p.x);
+    match heikkinen(e, p) {
+        OnAxis(altitude_m) => Geodetic {
+            latitude_rad: if p.z >= 0.0 {
+                std::f64::consts::FRAC_PI_2
+            } else {
+                -std::f64::consts::FRAC_PI_2
+            },
+            longitude_rad: lon,
+            altitude_m,
+        },
+        OffAxis {
+            altitude_m,
+            lat_num,
+            rho,
+        } => Geodetic {
+            latitude_rad: lat_num.atan2(rho),
+            longitude_rad: lon,
+            altitude_m,
+        },
+    }
 }
 
 /// Sines and cosines of a point's latitude and longitude: `(sin φ, cos φ, sin λ, cos λ)`.
 type LatLonTrig = (f64, f64, f64, f64);
 
-/// [`ecef_to_geodetic`], with the sines and cosines of the angles taken from the same
-/// intermediate quantities the angles come from (no trigonometric calls).
-fn ecef_to_geodetic_with_trig(e: &Ellipsoid, p: &Vec3) -> (Geodetic, LatLonTrig) {
+/// The altitude of planet-fixed `p` and the sines and cosines of its latitude and longitude,
+/// taken from the quantities the angles come from: no trigonometric calls.
+fn ecef_altitude_and_trig(e: &Ellipsoid, p: &Vec3) -> (f64, LatLonTrig) {
+    match heikkinen(e, p) {
+        OnAxis(altitude_m) => {
+            let (so, co) = p.y.atan2(p.x).sin_cos();
+            let sl = if p.z >= 0.0 { 1.0 } else { -1.0 };
+            (altitude_m, (sl, 0.0, so, co))
+        }
+        OffAxis {
+            altitude_m,
+            lat_num,
+            rho,
+        } => {
+            let hyp = lat_num.hypot(rho);
+            (altitude_m, (lat_num / hyp, rho / hyp, p.y / rho, p.x / rho))
+        }
+    }
+}
+
+/// What Heikkinen's closed form gives: the altitude, and the arguments of the latitude's
+/// arctangent.
+enum Heikkinen {
+    /// Within a millimetre of the spin axis (no longitude to speak of).
+    OnAxis(f64),
+    OffAxis {
+        altitude_m: f64,
+        /// tan φ = lat_num / rho.
+        lat_num: f64,
+        /// Distance from the spin axis, m.
+        rho: f64,
+    },
+}
+use Heikkinen::{OffAxis, OnAxis};
+
+/// Heikkinen's exact closed-form conversion from planet-fixed position to geodetic altitude
+/// (as given by Zhu, IEEE Trans. Aerosp. Electron. Syst. 30(3), 1994).
+fn heikkinen(e: &Ellipsoid, p: &Vec3) -> Heikkinen {
     let a = e.equatorial_radius_m;
     let b = e.polar_radius_m;
     let e2 = e.e2();
     let ep2 = (a * a) / (b * b) - 1.0;
     let rho = (p.x * p.x + p.y * p.y).sqrt();
-    let lon = p.y.atan2(p.x);
     if rho < 1e-3 {
-        // on the spin axis
-        let lat = if p.z >= 0.0 {
-            std::f64::consts::FRAC_PI_2
-        } else {
-            -std::f64::consts::FRAC_PI_2
-        };
-        let (so, co) = lon.sin_cos();
-        let g = Geodetic {
-            latitude_rad: lat,
-            longitude_rad: lon,
-            altitude_m: p.z.abs() - b,
-        };
-        return (g, (lat.signum(), 0.0, so, co));
+        return OnAxis(p.z.abs() - b);
     }
     let z = p.z;
     let f = 54.0 * b * b * z * z;
@@ -323,16 +366,11 @@ fn ecef_to_geodetic_with_trig(e: &Ellipsoid, p: &Vec3) -> (Geodetic, LatLonTrig)
     let u = (t * t + z * z).sqrt();
     let v = (t * t + (1.0 - e2) * z * z).sqrt();
     let z0 = b * b * z / (a * v);
-    let h = u * (1.0 - b * b / (a * v));
-    let lat_num = z + ep2 * z0;
-    let lat = lat_num.atan2(rho);
-    let hyp = lat_num.hypot(rho);
-    let g = Geodetic {
-        latitude_rad: lat,
-        longitude_rad: lon,
-        altitude_m: h,
-    };
-    (g, (lat_num / hyp, rho / hyp, p.y / rho, p.x / rho))
+    OffAxis {
+        altitude_m: u * (1.0 - b * b / (a * v)),
+        lat_num: z + ep2 * z0,
+        rho,
+    }
 }
 
 #[cfg(test)]
@@ -366,7 +404,7 @@ mod tests {
     }
 
     #[test]
-    fn geodetic_and_ned_together_match_them_apart() {
+    fn altitude_and_ned_together_match_the_geodetic_coordinates_and_axes() {
         let p = Planet::mars(0.0);
         for &(lat, lon, alt) in &[
             (0.3, 1.2, 125e3),
@@ -381,8 +419,9 @@ mod tests {
                 altitude_m: alt,
             };
             let r = p.inertial_position(450.0, &g);
-            let (g2, ned) = p.geodetic_and_ned(450.0, &r);
-            assert_eq!(g2, p.geodetic(450.0, &r));
+            let (altitude_m, ned) = p.altitude_and_ned(450.0, &r);
+            let g2 = p.geodetic(450.0, &r);
+            assert_eq!(altitude_m, g2.altitude_m);
             let apart = p.ned_axes(450.0, &g2);
             assert!((ned - apart).abs().max() < 1e-14, "{ned} vs {apart}");
         }

@@ -17,7 +17,7 @@ impl Simulation {
         let planet = &self.scenario.planet;
         let f2i = planet.fixed_to_inertial(self.t);
         let v_ground = body.velocity - planet.corotation_velocity(&body.position);
-        let geo = body.geo;
+        let geo = planet.geodetic(self.t, &body.position);
         let (downrange_m, crossrange_m) = match &self.reference {
             Some(r) => planet.downrange_crossrange(
                 &Geodetic {
@@ -153,7 +153,7 @@ impl Simulation {
                 time_s: self.t,
                 mach: from.mach,
                 dynamic_pressure_pa: from.dynamic_pressure_pa,
-                altitude_m: from.geo.altitude_m,
+                altitude_m: from.altitude_m,
             });
         }
         let po = body_offset(p);

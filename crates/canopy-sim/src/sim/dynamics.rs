@@ -9,7 +9,6 @@ use crate::control;
 use crate::integrator::OdeSystem;
 use crate::math::{Mat3, Quat, Vec3, set_vec3, vec3_at};
 use crate::node::{LineEnd, node_velocity, static_balance};
-use crate::planet::Geodetic;
 use crate::scenario::{Dof, Endpoint, Scenario};
 
 /// Per-body quantities of one evaluation (SI; `_i` inertial axes, `_b` structural axes).
@@ -24,7 +23,8 @@ pub(crate) struct BodyEval {
     /// Angular rate, rad/s.
     pub omega_b: Vec3,
     pub omega_i: Vec3,
-    pub geo: Geodetic,
+    /// Geodetic altitude, m (latitude and longitude are `Planet::geodetic`'s, where needed).
+    pub altitude_m: f64,
     /// Height above the ground, m.
     pub height_agl_m: f64,
     pub mach: f64,
@@ -53,11 +53,7 @@ impl Default for BodyEval {
             rotation: Mat3::identity(),
             omega_b: Vec3::zeros(),
             omega_i: Vec3::zeros(),
-            geo: Geodetic {
-                latitude_rad: nan,
-                longitude_rad: nan,
-                altitude_m: nan,
-            },
+            altitude_m: nan,
             height_agl_m: nan,
             mach: nan,
             dynamic_pressure_pa: nan,
@@ -185,12 +181,12 @@ pub(crate) fn evaluate(
         }
         let body = &mut eval.bodies[bi];
         body_kinematics(scenario, t, y, bi, status, body);
-        let (geo, ned) = planet.geodetic_and_ned(t, &body.position);
-        body.geo = geo;
-        body.height_agl_m = body.geo.altitude_m - planet.ground_altitude_m;
-        let air = scenario.atmosphere.air(body.geo.altitude_m);
+        let (altitude_m, ned) = planet.altitude_and_ned(t, &body.position);
+        body.altitude_m = altitude_m;
+        body.height_agl_m = altitude_m - planet.ground_altitude_m;
+        let air = scenario.atmosphere.air(altitude_m);
         body.down_i = ned.column(2).into_owned();
-        let [we, wn, wu] = scenario.atmosphere.wind_enu(body.geo.altitude_m);
+        let [we, wn, wu] = scenario.atmosphere.wind_enu(altitude_m);
         let wind_i = ned * Vec3::new(wn, we, -wu);
         body.v_air_i = body.velocity - planet.corotation_velocity(&body.position) - wind_i;
         body.airspeed_mps = body.v_air_i.norm();

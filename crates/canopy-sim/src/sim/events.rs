@@ -63,7 +63,7 @@ impl Simulation {
             Quantity::Mach(b) => body(b)?.mach,
             Quantity::DynamicPressure(b) => body(b)?.dynamic_pressure_pa,
             Quantity::AltitudeAgl(b) => body(b)?.height_agl_m,
-            Quantity::Altitude(b) => body(b)?.geo.altitude_m,
+            Quantity::Altitude(b) => body(b)?.altitude_m,
             Quantity::Airspeed(b) => body(b)?.airspeed_mps,
             Quantity::Radius(b) => match self.scenario.planet.shape {
                 PlanetShape::Flat(_) => body(b)?.position.z,

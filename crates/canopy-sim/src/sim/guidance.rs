@@ -263,7 +263,7 @@ pub fn record_reference(scenario: &Scenario) -> Result<(Vec<ReferenceSample>, Ve
                 sensed_i: b.force_i / m - planet.gravity(&b.position),
                 v_air_i: b.v_air_i,
                 up_i: -b.down_i,
-                altitude_m: b.geo.altitude_m,
+                altitude_m: b.altitude_m,
                 u_ref,
             });
         }

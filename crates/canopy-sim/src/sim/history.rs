@@ -62,9 +62,10 @@ impl Simulation {
                     record.position_m.push([r.x, r.y, r.z]);
                     record.velocity_mps.push([v.x, v.y, v.z]);
                     record.attitude.push([q.w, q.x, q.y, q.z]);
-                    record.latitude_rad.push(body.geo.latitude_rad);
-                    record.longitude_rad.push(body.geo.longitude_rad);
-                    record.altitude_m.push(body.geo.altitude_m);
+                    let geo = self.scenario.planet.geodetic(ts, &r);
+                    record.latitude_rad.push(geo.latitude_rad);
+                    record.longitude_rad.push(geo.longitude_rad);
+                    record.altitude_m.push(geo.altitude_m);
                     record.airspeed_mps.push(body.airspeed_mps);
                     record.mach.push(body.mach);
                     record.dynamic_pressure_pa.push(body.dynamic_pressure_pa);

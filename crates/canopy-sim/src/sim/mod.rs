@@ -415,11 +415,12 @@ impl Simulation {
         let bi = self.discrete.bodies.iter().position(|b| b.active)?;
         let body = &self.eval.bodies[bi];
         let planet = &self.scenario.planet;
-        let ned = planet.ned_axes(self.t, &body.geo);
+        let geo = planet.geodetic(self.t, &body.position);
+        let ned = planet.ned_axes(self.t, &geo);
         let v_rel = ned.transpose() * (body.velocity - planet.corotation_velocity(&body.position));
         Some(TouchdownReference {
-            latitude_rad: body.geo.latitude_rad,
-            longitude_rad: body.geo.longitude_rad,
+            latitude_rad: geo.latitude_rad,
+            longitude_rad: geo.longitude_rad,
             azimuth_rad: if v_rel.x == 0.0 && v_rel.y == 0.0 {
                 0.0
             } else {
