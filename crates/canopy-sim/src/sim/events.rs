@@ -93,14 +93,6 @@ impl Simulation {
         }
     }
 
-    /// Whether the condition holds past its threshold at `g`, not merely on it. A value sitting
-    /// exactly on the threshold (a crossing located to the last bit lands there) has not
-    /// crossed it: a condition armed at that instant, or watched from there, fires only once
-    /// the value moves into it.
-    pub(super) fn is_met_strictly(&self, watch: Watch, g: f64) -> bool {
-        g != 0.0 && self.is_met(watch, g)
-    }
-
     /// The conditions that should be watched now.
     fn armed(&self) -> Vec<Watch> {
         let mut w = Vec::new();
@@ -133,8 +125,7 @@ impl Simulation {
     }
 
     /// After a state change: fires every condition that now holds but did not before (or is
-    /// newly armed and holds past its threshold), in order, until none is left; then records
-    /// the watch values.
+    /// newly armed and holds), in order, until none is left; then records the watch values.
     /// Returns the name of the first event fired.
     pub(super) fn rearm_and_fire(&mut self) -> Result<Option<String>, SimError> {
         let mut first = None;
@@ -150,8 +141,8 @@ impl Simulation {
                 }
                 let before = self.watches.iter().find(|(x, _)| x == w).map(|(_, g0)| *g0);
                 let crossed = match before {
-                    None => self.is_met_strictly(*w, g),
-                    Some(g0) => !self.is_met_strictly(*w, g0),
+                    None => true,
+                    Some(g0) => !self.is_met(*w, g0),
                 };
                 if crossed {
                     to_fire = Some(*w);
@@ -221,7 +212,7 @@ impl Simulation {
 
     /// Illinois root finding for the first time in `(t0, t1]` where the condition holds, on the
     /// last step's continuous extension; returns the right end of the final bracket, where it
-    /// holds.
+    /// holds (past its threshold, not on it, where half a tolerance on allows).
     pub(super) fn locate(&mut self, watch: Watch, t0: f64, g0: f64, t1: f64, g1: f64) -> f64 {
         let tol = self.scenario.limits.event_time_tolerance_s;
         let (mut lo, mut glo, mut hi, mut ghi) = (t0, g0, t1, g1);
@@ -257,6 +248,21 @@ impl Simulation {
                     ghi *= 0.5;
                 }
                 side = -1;
+            }
+        }
+        if ghi == 0.0 && hi < t1 {
+            // the bracket ended exactly on the threshold (to the last bit): a condition armed by
+            // this event that holds on the threshold too (the line back inside its length when
+            // it has just stretched) would fire at once. Step past it, within the tolerance.
+            let t_past = (hi + 0.5 * tol).min(t1);
+            self.solver.dense().state(t_past, &mut y);
+            evaluate(&self.scenario, &self.discrete, t_past, &y, &mut dy, &mut eval);
+            self.solver.stats.rhs_evals += 1;
+            if self
+                .watch_value(watch, t_past, &eval)
+                .is_some_and(|g| g != 0.0 && self.is_met(watch, g))
+            {
+                hi = t_past;
             }
         }
         self.y_trial = y;

@@ -561,7 +561,7 @@ impl Simulation {
             let Some(g1) = self.watch_value(w, t1, &self.eval) else {
                 continue;
             };
-            if self.is_met_strictly(w, g0) || !self.is_met(w, g1) {
+            if self.is_met(w, g0) || !self.is_met(w, g1) {
                 continue;
             }
             let t_root = self.locate(w, t0, g0, t1, g1);
