@@ -19,6 +19,10 @@ use std::collections::BTreeMap;
 /// Worst error of one figure over the runs: (error, run, value, reference).
 type Worst = BTreeMap<String, (f64, u64, f64, f64)>;
 
+/// Every run's error of each load figure, for its median and 95th percentile: a figure whose
+/// worst run stands far above its median is ill-conditioned there, not badly integrated.
+type AllErrors = BTreeMap<String, Vec<f64>>;
+
 fn tighten(mut sc: Scenario) -> Scenario {
     match &mut sc.method {
         Method::DormandPrince { rtol, atol, .. } => {
@@ -43,7 +47,14 @@ fn note(w: &mut Worst, key: String, err: f64, run: u64, x: f64, y: f64) {
     }
 }
 
-fn compare(run: u64, a: &RunOutput, b: &RunOutput, loads: &mut Worst, gaps: &mut Worst) {
+fn compare(
+    run: u64,
+    a: &RunOutput,
+    b: &RunOutput,
+    loads: &mut Worst,
+    all: &mut AllErrors,
+    gaps: &mut Worst,
+) {
     for (x, y) in a.lines.iter().zip(&b.lines) {
         for (what, p, q) in [
             ("peak", x.peak_n, y.peak_n),
@@ -51,14 +62,9 @@ fn compare(run: u64, a: &RunOutput, b: &RunOutput, loads: &mut Worst, gaps: &mut
             ("opening", x.opening_peak_n, y.opening_peak_n),
         ] {
             if p.is_finite() && q.is_finite() && q > 0.0 {
-                note(
-                    loads,
-                    format!("{} {what}", x.line),
-                    (p - q).abs() / q,
-                    run,
-                    p,
-                    q,
-                );
+                let key = format!("{} {what}", x.line);
+                all.entry(key.clone()).or_default().push((p - q).abs() / q);
+                note(loads, key, (p - q).abs() / q, run, p, q);
             } else if p.is_finite() != q.is_finite() {
                 note(loads, format!("{} {what}", x.line), f64::NAN, run, p, q);
             }
@@ -94,12 +100,14 @@ fn main() {
     let campaign = Campaign::new(&source, Some(&disp));
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let start = std::time::Instant::now();
-    let results: Vec<(Worst, Worst, u64, f64, f64, [usize; 2])> = std::thread::scope(|s| {
+    type ThreadResult = (Worst, AllErrors, Worst, u64, f64, f64, [usize; 2]);
+    let results: Vec<ThreadResult> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads as u64)
             .map(|k| {
                 let campaign = &campaign;
                 s.spawn(move || {
-                    let (mut loads, mut gaps, mut failed) = (Worst::new(), Worst::new(), 0);
+                    let (mut loads, mut all, mut gaps, mut failed) =
+                        (Worst::new(), AllErrors::new(), Worst::new(), 0);
                     let (mut t_shipped, mut t_tight) = (0.0, 0.0);
                     // right-hand-side evaluations, shipped and tight: a cost that no other
                     // load on the machine changes
@@ -117,12 +125,12 @@ fn main() {
                             (Ok(a), Ok(b)) => {
                                 evals[0] += a.rhs_evals;
                                 evals[1] += b.rhs_evals;
-                                compare(i, &a, &b, &mut loads, &mut gaps)
+                                compare(i, &a, &b, &mut loads, &mut all, &mut gaps)
                             }
                             _ => failed += 1,
                         }
                     }
-                    (loads, gaps, failed, t_shipped, t_tight, evals)
+                    (loads, all, gaps, failed, t_shipped, t_tight, evals)
                 })
             })
             .collect();
@@ -130,8 +138,12 @@ fn main() {
     });
     let (mut loads, mut gaps, mut failed, mut t_a, mut t_b) =
         (Worst::new(), Worst::new(), 0, 0.0, 0.0);
+    let mut all = AllErrors::new();
     let mut evals = [0usize; 2];
-    for (l, g, f, a, b, e) in results {
+    for (l, al, g, f, a, b, e) in results {
+        for (k, v) in al {
+            all.entry(k).or_default().extend(v);
+        }
         evals[0] += e[0];
         evals[1] += e[1];
         for (k, (e, r, x, y)) in l {
@@ -155,12 +167,19 @@ fn main() {
         evals[0] as f64 / (runs - failed) as f64,
         evals[1] as f64 / (runs - failed) as f64
     );
-    println!("\nworst relative error of each load (target 0.5 %):");
+    println!(
+        "\nworst relative error of each load (target 0.5 %), and the 95th percentile and median over the runs:"
+    );
     let mut worst_load: (f64, String) = (0.0, String::new());
     for (k, (e, r, x, y)) in &loads {
+        let mut v = all.get(k).cloned().unwrap_or_default();
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied();
         println!(
-            "  {k:<32} {:>8.4} %  run {r:>5}  {x:.1} N vs {y:.1} N",
-            100.0 * e
+            "  {k:<32} {:>8.4} %  run {r:>5}  {x:.1} N vs {y:.1} N   p95 {:.4} %  median {:.4} %",
+            100.0 * e,
+            100.0 * at(0.95).unwrap_or(f64::NAN),
+            100.0 * at(0.5).unwrap_or(f64::NAN),
         );
         if *e > worst_load.0 || e.is_nan() {
             worst_load = (*e, k.clone());
