@@ -174,7 +174,10 @@ fn main() {
     for (k, (e, r, x, y)) in &loads {
         let mut v = all.get(k).cloned().unwrap_or_default();
         v.sort_by(f64::total_cmp);
-        let at = |q: f64| v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied();
+        let at = |q: f64| {
+            v.get(((v.len() as f64 - 1.0) * q).round() as usize)
+                .copied()
+        };
         println!(
             "  {k:<32} {:>8.4} %  run {r:>5}  {x:.1} N vs {y:.1} N   p95 {:.4} %  median {:.4} %",
             100.0 * e,

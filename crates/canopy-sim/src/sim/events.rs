@@ -256,7 +256,14 @@ impl Simulation {
             // it has just stretched) would fire at once. Step past it, within the tolerance.
             let t_past = (hi + 0.5 * tol).min(t1);
             self.solver.dense().state(t_past, &mut y);
-            evaluate(&self.scenario, &self.discrete, t_past, &y, &mut dy, &mut eval);
+            evaluate(
+                &self.scenario,
+                &self.discrete,
+                t_past,
+                &y,
+                &mut dy,
+                &mut eval,
+            );
             self.solver.stats.rhs_evals += 1;
             if self
                 .watch_value(watch, t_past, &eval)
