@@ -104,6 +104,11 @@ fn balance_within(
         hess += Mat3::identity() * isotropic;
         (energy, grad, hess, k_sum, to_boundary_m)
     };
+    // Newton on the exact Hessian (linear laws) converges quadratically; a tabulated k(e) makes
+    // the Hessian approximate and the convergence linear
+    let exact_hessian = ends
+        .iter()
+        .all(|e| matches!(lines[e.line].law, TensionLaw::Linear { .. }));
     let mut p = Vec3::zeros();
     let (mut e0, mut g, mut h, mut k_sum, mut to_boundary_m) = energy_grad_hess(&p);
     // converge to a nanometre of spring stretch
@@ -124,7 +129,7 @@ fn balance_within(
             converged = true;
             break;
         }
-        if g.norm() <= 1e-6 * k_sum && 10.0 * dp.norm() < to_boundary_m {
+        if exact_hessian && g.norm() <= 1e-6 * k_sum && 10.0 * dp.norm() < to_boundary_m {
             // within a micrometre of balance Newton converges quadratically (on the scale of
             // the shortest line, metres), so this step lands some 1e-12 m from it: take it
             // without evaluating again, unless it could cross a slack/taut boundary
