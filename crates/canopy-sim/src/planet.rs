@@ -377,15 +377,20 @@ fn heikkinen(e: &Ellipsoid, p: &Vec3) -> Heikkinen {
 mod tests {
     use super::*;
 
+    /// (latitude rad, longitude rad, altitude m) of the conversion tests: high and low, on the
+    /// equator and near the pole, and the MSL deploy region.
+    const POINTS: [(f64, f64, f64); 5] = [
+        (0.3, 1.2, 125e3),
+        (-1.2, -2.0, 2500.0),
+        (0.0, 0.0, 0.0),
+        (1.5, 3.0, 1e5),
+        (-0.0106, 0.3856, 9000.0),
+    ];
+
     #[test]
     fn geodetic_round_trip() {
         let p = Planet::mars(0.0);
-        for &(lat, lon, alt) in &[
-            (0.3, 1.2, 125e3),
-            (-1.2, -2.0, 2500.0),
-            (0.0, 0.0, 0.0),
-            (1.5, 3.0, 1e5),
-        ] {
+        for &(lat, lon, alt) in &POINTS {
             let g = Geodetic {
                 latitude_rad: lat,
                 longitude_rad: lon,
@@ -406,13 +411,7 @@ mod tests {
     #[test]
     fn altitude_and_ned_together_match_the_geodetic_coordinates_and_axes() {
         let p = Planet::mars(0.0);
-        for &(lat, lon, alt) in &[
-            (0.3, 1.2, 125e3),
-            (-1.2, -2.0, 2500.0),
-            (0.0, 0.0, 0.0),
-            (1.5, 3.0, 1e5),
-            (-0.0106, 0.3856, 9000.0),
-        ] {
+        for &(lat, lon, alt) in &POINTS {
             let g = Geodetic {
                 latitude_rad: lat,
                 longitude_rad: lon,
