@@ -387,15 +387,19 @@ mod tests {
         (-0.0106, 0.3856, 9000.0),
     ];
 
+    fn points() -> impl Iterator<Item = Geodetic> {
+        POINTS.iter().map(|&(lat, lon, alt)| Geodetic {
+            latitude_rad: lat,
+            longitude_rad: lon,
+            altitude_m: alt,
+        })
+    }
+
     #[test]
     fn geodetic_round_trip() {
         let p = Planet::mars(0.0);
-        for &(lat, lon, alt) in &POINTS {
-            let g = Geodetic {
-                latitude_rad: lat,
-                longitude_rad: lon,
-                altitude_m: alt,
-            };
+        for g in points() {
+            let (lat, lon, alt) = (g.latitude_rad, g.longitude_rad, g.altitude_m);
             let r = p.inertial_position(100.0, &g);
             let g2 = p.geodetic(100.0, &r);
             assert!((g2.latitude_rad - lat).abs() < 1e-11, "{g2:?}");
@@ -411,12 +415,7 @@ mod tests {
     #[test]
     fn altitude_and_ned_together_match_the_geodetic_coordinates_and_axes() {
         let p = Planet::mars(0.0);
-        for &(lat, lon, alt) in &POINTS {
-            let g = Geodetic {
-                latitude_rad: lat,
-                longitude_rad: lon,
-                altitude_m: alt,
-            };
+        for g in points() {
             let r = p.inertial_position(450.0, &g);
             let (altitude_m, ned) = p.altitude_and_ned(450.0, &r);
             let g2 = p.geodetic(450.0, &r);
