@@ -145,8 +145,6 @@ pub struct SolverStats {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
-    /// Evaluations of the line tensions alone (the peak-load search between samples).
-    pub line_evals: usize,
 }
 
 /// Integrator state and work buffers.

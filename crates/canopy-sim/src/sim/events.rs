@@ -210,6 +210,22 @@ impl Simulation {
         }
     }
 
+    /// The watched value at time `t` inside the last step, from its continuous extension
+    /// (`y`, `dy` and `eval` are work buffers).
+    fn value_on_step(
+        &mut self,
+        watch: Watch,
+        t: f64,
+        y: &mut [f64],
+        dy: &mut [f64],
+        eval: &mut Evaluation,
+    ) -> Option<f64> {
+        self.solver.dense().state(t, y);
+        evaluate(&self.scenario, &self.discrete, t, y, dy, eval);
+        self.solver.stats.rhs_evals += 1;
+        self.watch_value(watch, t, eval)
+    }
+
     /// Illinois root finding for the first time in `(t0, t1]` where the condition holds, on the
     /// last step's continuous extension; returns the right end of the final bracket, where it
     /// holds (past its threshold, not on it, where half a tolerance on allows).
@@ -228,10 +244,7 @@ impl Simulation {
             if !(tm > lo && tm < hi && tm.is_finite()) {
                 tm = 0.5 * (lo + hi);
             }
-            self.solver.dense().state(tm, &mut y);
-            evaluate(&self.scenario, &self.discrete, tm, &y, &mut dy, &mut eval);
-            self.solver.stats.rhs_evals += 1;
-            let Some(gm) = self.watch_value(watch, tm, &eval) else {
+            let Some(gm) = self.value_on_step(watch, tm, &mut y, &mut dy, &mut eval) else {
                 break;
             };
             if self.is_met(watch, gm) {
@@ -255,18 +268,8 @@ impl Simulation {
             // this event that holds on the threshold too (the line back inside its length when
             // it has just stretched) would fire at once. Step past it, within the tolerance.
             let t_past = (hi + 0.5 * tol).min(t1);
-            self.solver.dense().state(t_past, &mut y);
-            evaluate(
-                &self.scenario,
-                &self.discrete,
-                t_past,
-                &y,
-                &mut dy,
-                &mut eval,
-            );
-            self.solver.stats.rhs_evals += 1;
             if self
-                .watch_value(watch, t_past, &eval)
+                .value_on_step(watch, t_past, &mut y, &mut dy, &mut eval)
                 .is_some_and(|g| g != 0.0 && self.is_met(watch, g))
             {
                 hi = t_past;

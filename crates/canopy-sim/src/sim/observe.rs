@@ -2,8 +2,8 @@
 //!
 //! Line loads are located in continuous time: the tension is sampled at every accepted point,
 //! and around each sampled local maximum the true maximum is found on the steps' continuous
-//! extension (Brent's search over the two steps around it, on that line's tension alone), so a peak does not depend
-//! on where the steps happened to end.
+//! extension (Brent's search over the two steps around it, on that line's tension alone), so a
+//! peak does not depend on where the steps happened to end.
 //!
 //! Snatch and opening (after line stretch of the observed chute, `start_inflation`):
 //! - the snatch peak is the largest tension inside the snatch window while the snatch is open;
@@ -261,7 +261,6 @@ impl Simulation {
             self.solver.dense()
         };
         dense.state(t, y);
-        self.solver.stats.line_evals += 1;
         evaluate_line_tension(
             &self.scenario,
             &self.discrete,
