@@ -178,13 +178,25 @@ impl RigidAero {
         let a_deg = alpha_t.to_degrees();
         let qs = qbar_pa * self.reference_area_m2;
         let l = self.reference_length_m;
-        let force =
-            qs * (-self.ca.eval(mach, a_deg) * Vec3::x() + self.cn.eval(mach, a_deg) * n_hat);
+        // one grid search for the three coefficients (and C_mq, on the same Mach axis)
+        let cell = self.ca.cell(mach, a_deg);
+        let on_grid = |tab: &Table2| {
+            if tab.same_grid(&self.ca) {
+                tab.at_cell(&cell)
+            } else {
+                tab.eval(mach, a_deg)
+            }
+        };
+        let (ca, cn, cm) = (self.ca.at_cell(&cell), on_grid(&self.cn), on_grid(&self.cm));
+        let cmq = if self.cmq.x() == self.ca.x() {
+            let (i, f) = cell.x_segment();
+            self.cmq.at_segment(i, f)
+        } else {
+            self.cmq.eval(mach)
+        };
+        let force = qs * (-ca * Vec3::x() + cn * n_hat);
         let omega_perp = omega_b - Vec3::x() * omega_b.x;
-        let m_ref = qs
-            * l
-            * (self.cm.eval(mach, a_deg) * pitch
-                + self.cmq.eval(mach) * (l / (2.0 * v)) * omega_perp);
+        let m_ref = qs * l * (cm * pitch + cmq * (l / (2.0 * v)) * omega_perp);
         let moment = m_ref + (self.moment_reference_m - cm_m).cross(&force);
         AeroLoad {
             force_n: force,

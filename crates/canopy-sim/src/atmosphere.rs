@@ -225,11 +225,22 @@ impl Atmosphere {
     pub fn wind_enu(&self, h_m: f64) -> [f64; 3] {
         match &self.wind {
             None => [0.0; 3],
-            Some(w) => [
-                w.east_mps.eval(h_m),
-                w.north_mps.eval(h_m),
-                w.up_mps.eval(h_m),
-            ],
+            Some(w) => {
+                // one altitude search for the components that share the east one's breakpoints
+                let (i, f) = w.east_mps.segment(h_m);
+                let on_axis = |tab: &Table1| {
+                    if tab.x() == w.east_mps.x() {
+                        tab.at_segment(i, f)
+                    } else {
+                        tab.eval(h_m)
+                    }
+                };
+                [
+                    w.east_mps.at_segment(i, f),
+                    on_axis(&w.north_mps),
+                    on_axis(&w.up_mps),
+                ]
+            }
         }
     }
 }

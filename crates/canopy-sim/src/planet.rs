@@ -203,10 +203,16 @@ impl Planet {
     /// longitude themselves: one frame rotation and no trigonometric calls, for the equations
     /// of motion, which need these two for every body at every evaluation.
     pub fn altitude_and_ned(&self, t_s: f64, r: &Vec3) -> (f64, Mat3) {
+        self.altitude_and_ned_turned(&self.fixed_to_inertial(t_s), r)
+    }
+
+    /// [`Planet::altitude_and_ned`] with the planet's rotation at that time given
+    /// ([`Planet::fixed_to_inertial`]), for evaluating many bodies at one time.
+    pub fn altitude_and_ned_turned(&self, fixed_to_inertial: &Mat3, r: &Vec3) -> (f64, Mat3) {
         match &self.shape {
             PlanetShape::Flat(_) => (r.z, FLAT_NED),
             PlanetShape::Ellipsoid(e) => {
-                let f2i = self.fixed_to_inertial(t_s);
+                let f2i = fixed_to_inertial;
                 let (altitude_m, trig) = ecef_altitude_and_trig(e, &(f2i.transpose() * r));
                 (altitude_m, f2i * ned_in_fixed(trig))
             }

@@ -149,6 +149,26 @@ impl Table1 {
     }
 }
 
+/// A cell of a [`Table2`] grid: the segment and fraction along each axis (`i1 == i` and
+/// `j1 == j` on an axis with one breakpoint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    i: usize,
+    i1: usize,
+    fx: f64,
+    j: usize,
+    j1: usize,
+    fy: f64,
+}
+
+impl Cell {
+    /// The segment along the first axis and the fraction along it, as [`Table1::segment`]
+    /// gives for a table with that axis' breakpoints.
+    pub fn x_segment(&self) -> (usize, f64) {
+        (self.i, self.fx)
+    }
+}
+
 /// `z(x, y)` on a rectangular grid by bilinear interpolation, clamped at the edges.
 /// Values are stored row-major: `z[i * ny + j]` is at `(x[i], y[j])`.
 #[derive(Clone, Debug, PartialEq)]
@@ -184,26 +204,54 @@ impl Table2 {
 
     /// Interpolated value at `(s, t)`.
     pub fn eval(&self, s: f64, t: f64) -> f64 {
-        let ny = self.y.len();
+        self.at_cell(&self.cell(s, t))
+    }
+
+    /// The grid cell holding `(s, t)` and the fractions along it (clamped), for tables on the
+    /// same grid to interpolate at without searching again ([`Table2::at_cell`]).
+    pub fn cell(&self, s: f64, t: f64) -> Cell {
         let (i, fx, i1) = if self.x.len() == 1 {
             (0, 0.0, 0)
         } else {
             let (i, f) = locate(&self.x, s);
             (i, f, i + 1)
         };
-        let (j, fy, j1) = if ny == 1 {
+        let (j, fy, j1) = if self.y.len() == 1 {
             (0, 0.0, 0)
         } else {
             let (j, f) = locate(&self.y, t);
             (j, f, j + 1)
         };
-        let z00 = self.z[i * ny + j];
-        let z01 = self.z[i * ny + j1];
-        let z10 = self.z[i1 * ny + j];
-        let z11 = self.z[i1 * ny + j1];
-        let a = z00 + fy * (z01 - z00);
-        let b = z10 + fy * (z11 - z10);
-        a + fx * (b - a)
+        Cell {
+            i,
+            i1,
+            fx,
+            j,
+            j1,
+            fy,
+        }
+    }
+
+    /// The value at a [`Table2::cell`] of a table on the same grid ([`Table2::same_grid`]).
+    pub fn at_cell(&self, c: &Cell) -> f64 {
+        let ny = self.y.len();
+        let z00 = self.z[c.i * ny + c.j];
+        let z01 = self.z[c.i * ny + c.j1];
+        let z10 = self.z[c.i1 * ny + c.j];
+        let z11 = self.z[c.i1 * ny + c.j1];
+        let a = z00 + c.fy * (z01 - z00);
+        let b = z10 + c.fy * (z11 - z10);
+        a + c.fx * (b - a)
+    }
+
+    /// Whether `other` has the same breakpoints on both axes.
+    pub fn same_grid(&self, other: &Table2) -> bool {
+        self.x == other.x && self.y == other.y
+    }
+
+    /// Breakpoints of the first variable.
+    pub fn x(&self) -> &[f64] {
+        &self.x
     }
 
     /// Multiplies every value by `s`.
@@ -241,6 +289,24 @@ mod tests {
             Table1::new(vec![0.0, 2.0, 1.0], vec![0.0; 3]),
             Err(TableError::NotIncreasing { index: 2, .. })
         ));
+    }
+
+    #[test]
+    fn a_cell_found_once_serves_every_table_on_the_grid() {
+        let (x, y) = (vec![0.0, 1.0, 3.0], vec![-1.0, 0.0, 2.0]);
+        let a = Table2::new(x.clone(), y.clone(), (0..9).map(f64::from).collect()).unwrap();
+        let b = Table2::new(x.clone(), y, (0..9).map(|v| f64::from(v * v)).collect()).unwrap();
+        let other = Table2::new(x, vec![-1.0, 0.5, 2.0], vec![1.0; 9]).unwrap();
+        assert!(a.same_grid(&b));
+        assert!(!a.same_grid(&other));
+        for (s, t) in [(0.3, -0.2), (2.9, 1.7), (-5.0, 9.0), (1.0, 0.0)] {
+            let cell = a.cell(s, t);
+            assert_eq!(b.at_cell(&cell), b.eval(s, t));
+            assert_eq!(a.at_cell(&cell), a.eval(s, t));
+        }
+        // the first axis' segment is the one a Table1 on that axis finds
+        let t1 = Table1::new(vec![0.0, 1.0, 3.0], vec![5.0, 6.0, 9.0]).unwrap();
+        assert_eq!(a.cell(2.2, 0.0).x_segment(), t1.segment(2.2));
     }
 
     #[test]

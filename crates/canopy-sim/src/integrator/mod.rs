@@ -163,6 +163,9 @@ pub struct Solver {
     /// norm, and the tolerance actually held would depend on how many bodies a scenario
     /// declares.
     live: Vec<usize>,
+    /// `live` as maximal runs of consecutive indices, `(start, end)` exclusive: the stage loops
+    /// run over slices of these, which the compiler checks once per run, not per component.
+    live_runs: Vec<(usize, usize)>,
     h_next: f64,
     dense: DenseStep,
     /// Work counters.
@@ -188,6 +191,7 @@ impl Solver {
             atol: vec![atol; n],
             rtol: vec![rtol; n],
             live: (0..n).collect(),
+            live_runs: vec![(0, n)],
             h_next: h,
             dense: DenseStep::new(n),
             stats: SolverStats::default(),
@@ -200,6 +204,13 @@ impl Solver {
     pub fn set_live(&mut self, live: impl IntoIterator<Item = usize>) {
         self.live.clear();
         self.live.extend(live);
+        self.live_runs.clear();
+        for &i in &self.live {
+            match self.live_runs.last_mut() {
+                Some((_, end)) if *end == i => *end += 1,
+                _ => self.live_runs.push((i, i + 1)),
+            }
+        }
     }
 
     /// The continuous extension of the last accepted step.
@@ -372,46 +383,64 @@ impl Solver {
     ) -> f64 {
         let [_, k2, k3, k4, k5, k6, k7] = &mut self.k;
         let tmp = &mut self.tmp;
-        let live = &self.live;
+        let runs = &self.live_runs;
         tmp.copy_from_slice(y);
         y_out.copy_from_slice(y);
-        for &i in live {
-            tmp[i] = y[i] + h * A21 * f0[i];
+        // Each stage's update over the live runs: `$out[i] = y[i] + h * (..)` with every
+        // operand re-sliced to the run, so the loop body carries no bounds checks.
+        macro_rules! stage {
+            ($out:expr, |$i:ident, $y:ident, $f0:ident $(, $k:ident)*| $e:expr) => {
+                for &(a, b) in runs {
+                    let out = &mut $out[a..b];
+                    let $y = &y[a..b];
+                    let $f0 = &f0[a..b];
+                    $(let $k = &$k[a..b];)*
+                    for $i in 0..out.len() {
+                        out[$i] = $e;
+                    }
+                }
+            };
         }
+        stage!(tmp, |i, y, f0| y[i] + h * A21 * f0[i]);
         sys.rhs(t + C2 * h, tmp, k2);
-        for &i in live {
-            tmp[i] = y[i] + h * (A31 * f0[i] + A32 * k2[i]);
-        }
+        stage!(tmp, |i, y, f0, k2| y[i] + h * (A31 * f0[i] + A32 * k2[i]));
         sys.rhs(t + C3 * h, tmp, k3);
-        for &i in live {
-            tmp[i] = y[i] + h * (A41 * f0[i] + A42 * k2[i] + A43 * k3[i]);
-        }
+        stage!(tmp, |i, y, f0, k2, k3| y[i]
+            + h * (A41 * f0[i] + A42 * k2[i] + A43 * k3[i]));
         sys.rhs(t + C4 * h, tmp, k4);
-        for &i in live {
-            tmp[i] = y[i] + h * (A51 * f0[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
+        stage!(tmp, |i, y, f0, k2, k3, k4| y[i]
+            + h * (A51 * f0[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]));
         sys.rhs(t + C5 * h, tmp, k5);
-        for &i in live {
-            tmp[i] =
-                y[i] + h * (A61 * f0[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
+        stage!(tmp, |i, y, f0, k2, k3, k4, k5| y[i]
+            + h * (A61 * f0[i]
+                + A62 * k2[i]
+                + A63 * k3[i]
+                + A64 * k4[i]
+                + A65 * k5[i]));
         sys.rhs(t + h, tmp, k6);
-        for &i in live {
-            y_out[i] =
-                y[i] + h * (A71 * f0[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        }
+        stage!(y_out, |i, y, f0, k3, k4, k5, k6| y[i]
+            + h * (A71 * f0[i]
+                + A73 * k3[i]
+                + A74 * k4[i]
+                + A75 * k5[i]
+                + A76 * k6[i]));
         self.stats.rhs_evals += 5;
         sys.rhs(t + h, y_out, k7);
         self.stats.rhs_evals += 1;
         let mut sum = 0.0;
-        for &i in live {
-            let e =
-                h * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sc = self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs());
-            let r = e / sc;
-            sum += r * r;
+        for &(a, b) in runs {
+            let (y, y_out, f0) = (&y[a..b], &y_out[a..b], &f0[a..b]);
+            let (k3, k4, k5, k6, k7) = (&k3[a..b], &k4[a..b], &k5[a..b], &k6[a..b], &k7[a..b]);
+            let (atol, rtol) = (&self.atol[a..b], &self.rtol[a..b]);
+            for i in 0..y.len() {
+                let e = h
+                    * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let sc = atol[i] + rtol[i] * y[i].abs().max(y_out[i].abs());
+                let r = e / sc;
+                sum += r * r;
+            }
         }
-        (sum / live.len().max(1) as f64).sqrt()
+        (sum / self.live.len().max(1) as f64).sqrt()
     }
 }
 

@@ -174,6 +174,7 @@ pub(crate) fn evaluate(
 ) {
     let planet = &scenario.planet;
     dy.iter_mut().for_each(|d| *d = 0.0);
+    let fixed_to_inertial = planet.fixed_to_inertial(t);
     // 1. kinematics, air data, gravity
     for (bi, status) in discrete.bodies.iter().enumerate() {
         if !status.active {
@@ -181,7 +182,7 @@ pub(crate) fn evaluate(
         }
         let body = &mut eval.bodies[bi];
         body_kinematics(scenario, t, y, bi, status, body);
-        let (altitude_m, ned) = planet.altitude_and_ned(t, &body.position);
+        let (altitude_m, ned) = planet.altitude_and_ned_turned(&fixed_to_inertial, &body.position);
         body.altitude_m = altitude_m;
         body.height_agl_m = altitude_m - planet.ground_altitude_m;
         let air = scenario.atmosphere.air(altitude_m);
