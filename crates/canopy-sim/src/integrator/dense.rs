@@ -44,29 +44,46 @@ impl DenseStep {
         self.t0 + self.h
     }
 
-    /// Fills the cubic Hermite part from the step's ends.
-    fn set_hermite(&mut self, t0: f64, h: f64, y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64]) {
+    /// Fills the cubic Hermite part from the step's ends, over the index runs `runs`
+    /// (`(start, end)`, end exclusive); every other component has no derivative and is held
+    /// at `y0`.
+    #[allow(clippy::too_many_arguments)]
+    fn set_hermite(
+        &mut self,
+        t0: f64,
+        h: f64,
+        y0: &[f64],
+        f0: &[f64],
+        y1: &[f64],
+        f1: &[f64],
+        runs: &[(usize, usize)],
+    ) {
         self.t0 = t0;
         self.h = h;
         let [c0, c1, c2, c3, c4] = &mut self.coefficients;
-        for i in 0..y0.len() {
-            let delta = y1[i] - y0[i];
-            let slope0 = h * f0[i] - delta;
-            c0[i] = y0[i];
-            c1[i] = delta;
-            c2[i] = slope0;
-            c3[i] = delta - h * f1[i] - slope0;
-            c4[i] = 0.0;
+        c0.copy_from_slice(y0);
+        for c in [&mut *c1, &mut *c2, &mut *c3, &mut *c4] {
+            c.fill(0.0);
+        }
+        for &(a, b) in runs {
+            for i in a..b {
+                let delta = y1[i] - y0[i];
+                let slope0 = h * f0[i] - delta;
+                c1[i] = delta;
+                c2[i] = slope0;
+                c3[i] = delta - h * f1[i] - slope0;
+            }
         }
     }
 
-    /// The cubic Hermite interpolant (used for fixed-step RK4).
+    /// The cubic Hermite interpolant (used for fixed-step RK4), over every component.
     pub fn hermite(&mut self, t0: f64, h: f64, y0: &[f64], f0: &[f64], y1: &[f64], f1: &[f64]) {
-        self.set_hermite(t0, h, y0, f0, y1, f1);
+        self.set_hermite(t0, h, y0, f0, y1, f1, &[(0, y0.len())]);
     }
 
     /// Shampine's interpolant of a Dormand-Prince step from its stages `k2..k7` (`k7` is
-    /// `f(t0 + h, y1)`).
+    /// `f(t0 + h, y1)`), over the index runs the step advanced (`runs`; the other components
+    /// are held at `y0`).
     #[allow(clippy::too_many_arguments)]
     pub fn dormand_prince(
         &mut self,
@@ -76,13 +93,16 @@ impl DenseStep {
         f0: &[f64],
         y1: &[f64],
         stages: [&[f64]; 6],
+        runs: &[(usize, usize)],
     ) {
         let [_k2, k3, k4, k5, k6, k7] = stages;
-        self.set_hermite(t0, h, y0, f0, y1, k7);
+        self.set_hermite(t0, h, y0, f0, y1, k7, runs);
         let c4 = &mut self.coefficients[4];
-        for i in 0..y0.len() {
-            c4[i] =
-                h * (D1 * f0[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        for &(a, b) in runs {
+            for i in a..b {
+                c4[i] = h
+                    * (D1 * f0[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            }
         }
     }
 

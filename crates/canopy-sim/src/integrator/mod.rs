@@ -291,8 +291,15 @@ impl Solver {
                         f_new.copy_from_slice(&self.k[6]);
                         self.stats.accepted += 1;
                         let [_, k2, k3, k4, k5, k6, k7] = &self.k;
-                        self.dense
-                            .dormand_prince(t, h, y, f0, y_new, [k2, k3, k4, k5, k6, k7]);
+                        self.dense.dormand_prince(
+                            t,
+                            h,
+                            y,
+                            f0,
+                            y_new,
+                            [k2, k3, k4, k5, k6, k7],
+                            &self.live_runs,
+                        );
                         let mut fac = if err == 0.0 {
                             MAX_GROWTH
                         } else {
