@@ -10,6 +10,16 @@ use crate::table::Table1;
 /// capped at the rate limit. The torque is the capacity times the rate error over the rate
 /// deadband, saturated: a bang-bang law with a linear boundary layer, which keeps the
 /// derivative continuous for the integrator.
+///
+/// The ideal braking curve `w = sqrt(2 a x)` (`x` the attitude error beyond the deadband) has
+/// an infinite gain `dw/dx` at the deadband edge, which makes the equations of motion
+/// non-Lipschitz there: every edge crossing collapsed the integrator step to a millisecond or
+/// less (the nominal entry: 225 rejected steps). The curve used is
+/// `w = 2 a x / sqrt(2 a x + w_db^2)`, `w_db` the rate deadband: it tends to the ideal one
+/// (short of it by `w_db^2 / (2 sqrt(2 a x))`), and its gain at the edge is `2 a / w_db`,
+/// the gain the rate deadband already gives the torque (assumption: the linear band stands in
+/// for bang-bang firing on that rate scale, so the curve is blurred on that scale too; see
+/// docs/physics-reference.md#phase-plane-braking-curve).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerSpec {
     /// Attitude deadband per structural axis, rad.
@@ -104,14 +114,21 @@ pub fn torque(
             0.0
         } else {
             -e.signum()
-                * (2.0 * accel * (e.abs() - db))
-                    .sqrt()
+                * braking_rate(accel, e.abs() - db, spec.rate_deadband_radps[i])
                     .min(spec.rate_limit_radps[i])
         };
         let s = ((omega_b[i] - w_des) / spec.rate_deadband_radps[i]).clamp(-1.0, 1.0);
         tau[i] = -cap * s;
     }
     tau
+}
+
+/// The rate commanded `beyond_rad` outside the deadband, braking at `accel_radps2`: the ideal
+/// curve `sqrt(2 a x)` with its gain at the edge made finite on the rate deadband's scale
+/// `rate_deadband_radps` (see [`ControllerSpec`]).
+fn braking_rate(accel_radps2: f64, beyond_rad: f64, rate_deadband_radps: f64) -> f64 {
+    let ideal_squared = 2.0 * accel_radps2 * beyond_rad;
+    ideal_squared / (ideal_squared + rate_deadband_radps * rate_deadband_radps).sqrt()
 }
 
 #[cfg(test)]
@@ -140,6 +157,23 @@ mod tests {
         let vb = q.to_matrix().transpose() * v;
         assert!((vb.z.atan2(vb.x) - 0.2).abs() < 1e-12);
         assert!(vb.y.abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_braking_curve_has_a_finite_gain_at_the_edge_and_tends_to_the_ideal_one() {
+        let (a, w_db) = (0.25, 0.035);
+        // at the edge: zero, with slope 2 a / w_db (the ideal curve's is infinite)
+        assert_eq!(braking_rate(a, 0.0, w_db), 0.0);
+        let x = 1e-9;
+        let slope = braking_rate(a, x, w_db) / x;
+        assert!((slope / (2.0 * a / w_db) - 1.0).abs() < 1e-6, "{slope}");
+        // far out: short of sqrt(2 a x) by w_db^2 / (2 sqrt(2 a x)), to leading order
+        for x in [0.05, 0.2, 1.0] {
+            let ideal = (2.0 * a * x).sqrt();
+            let shortfall = ideal - braking_rate(a, x, w_db);
+            let predicted = w_db * w_db / (2.0 * ideal);
+            assert!(shortfall > 0.0 && (shortfall / predicted - 1.0).abs() < 0.05);
+        }
     }
 
     #[test]
