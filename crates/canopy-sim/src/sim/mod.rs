@@ -429,11 +429,10 @@ impl Simulation {
         })
     }
 
-    /// Evaluates at the current point: fills `eval` and `f`, and keeps the node placements as
-    /// the next starting guesses.
     /// Tells the integrator which components to control the error of: those of the bodies
     /// flying now (a body not created yet or landed has no motion of its own; node slots hold
-    /// placements, not integrated states).
+    /// placements, not integrated states); and the recontact pairs their line topology, which
+    /// changes at the same moments (every discrete change calls this).
     fn refresh_live(&mut self) {
         let flying: Vec<usize> = (0..self.scenario.bodies.len())
             .filter(|&b| self.discrete.bodies[b].flying())
@@ -443,6 +442,7 @@ impl Simulation {
                 .into_iter()
                 .flat_map(|b| body_offset(b)..body_offset(b) + BODY_SLOTS),
         );
+        self.refresh_pair_topology();
     }
 
     /// Fails the run if the last evaluation left a node unbalanced (called at accepted points:
@@ -459,6 +459,8 @@ impl Simulation {
         }
     }
 
+    /// Evaluates at the current point: fills `eval` and `f`, and keeps the node placements as
+    /// the next starting guesses.
     fn refresh_derivative(&mut self) {
         let mut dy = std::mem::take(&mut self.f);
         evaluate(

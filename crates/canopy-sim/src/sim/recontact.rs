@@ -76,6 +76,20 @@ pub(crate) struct PairWatch {
     last: Option<(f64, Sample)>,
     /// An armed pair far from its closest approach so far is not sampled before this, s.
     wake_s: f64,
+    /// What the line topology says of the pair, which changes only with the discrete state
+    /// ([`Simulation::refresh_pair_topology`]).
+    topology: PairTopology,
+}
+
+/// The line-topology facts a pair is sampled by, kept between discrete changes: asking the
+/// topology at every accepted step cost 4 % of an MSL run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct PairTopology {
+    /// Both landed, or one landed with a line joining them ([`pair_over`]).
+    over: bool,
+    /// A body-line pair whose line has geometry to sample: connected, deployed and not
+    /// attached to the body (always true for a body-body pair).
+    line_sampled: bool,
 }
 
 /// A pair's geometry at one instant.
@@ -124,6 +138,7 @@ pub(crate) fn watched_pairs(scenario: &Scenario) -> Vec<PairWatch> {
         closest: None,
         last: None,
         wake_s: f64::NEG_INFINITY,
+        topology: PairTopology::default(),
     };
     let mut pairs = Vec::new();
     for a in 0..scenario.bodies.len() {
@@ -246,10 +261,7 @@ impl Simulation {
                 (placed, Motion::Rigid(cm, v, omega), spin)
             }
             Other::Line(l) => {
-                if !self.discrete.line_connected[l]
-                    || !line_deployed(&self.scenario, &self.discrete, l)
-                    || line_attached_to(&self.scenario, &self.discrete, l, pair.body)
-                {
+                if !pair.topology.line_sampled {
                     return None;
                 }
                 let line = &self.scenario.lines[l];
@@ -426,15 +438,32 @@ impl Simulation {
 
     /// Updates every watched pair at the current point (after a step, or after an event's
     /// actions at the same instant).
+    /// Recomputes every pair's [`PairTopology`] (after a discrete change: an event's actions,
+    /// a touchdown).
+    pub(super) fn refresh_pair_topology(&mut self) {
+        let (scenario, discrete) = (&self.scenario, &self.discrete);
+        for pair in &mut self.recontact {
+            pair.topology = PairTopology {
+                over: pair_over(scenario, discrete, pair),
+                line_sampled: match pair.other {
+                    Other::Body(_) => true,
+                    Other::Line(l) => {
+                        discrete.line_connected[l]
+                            && line_deployed(scenario, discrete, l)
+                            && !line_attached_to(scenario, discrete, l, pair.body)
+                    }
+                },
+            };
+        }
+    }
+
     pub(super) fn observe_recontact(&mut self) {
         let t = self.t;
         let arming = &self.scenario.observers.recontact;
         let (arming_distance_m, arming_time_s) = (arming.arming_distance_m, arming.arming_time_s);
         let mut pairs = std::mem::take(&mut self.recontact);
         for pair in pairs.iter_mut() {
-            if pair_over(&self.scenario, &self.discrete, pair)
-                || (pair.phase == Phase::Armed && t < pair.wake_s)
-            {
+            if pair.topology.over || (pair.phase == Phase::Armed && t < pair.wake_s) {
                 continue;
             }
             // a member gone (a line cut): the pair keeps what it had
