@@ -177,15 +177,23 @@ impl LineObserverState {
     }
 }
 
+/// How far the peak search narrows its bracket, as a fraction of the two steps it spans. A
+/// smooth maximum is flat to second order, so the value found is within about `1e-8` of the
+/// rise to it from the samples: far below the integration's own error. A bracket of `1e-6`
+/// put the differences Brent compares (`1e-12` of the rise) at the noise floor of the node
+/// placements the tension depends on, where its parabolic steps failed and golden sections
+/// took over: 23 evaluations per search over the MSL runs.
+const PEAK_BRACKET_FRACTION: f64 = 1e-4;
+
 /// Maximum of `f` over `[a, c]` given an interior `b` with `f(b) >= f(a), f(c)`, by Brent's
 /// method (parabolic interpolation safeguarded by golden sections; Brent, *Algorithms for
-/// Minimization without Derivatives*, 1973, ch. 5) to a bracket of about `1e-6 (c - a)`;
-/// returns the best point seen. A smooth peak takes 5-10 evaluations where golden sections
-/// alone took about 30.
+/// Minimization without Derivatives*, 1973, ch. 5) to a bracket of about
+/// [`PEAK_BRACKET_FRACTION`] of `c - a`; returns the best point seen. A smooth peak takes 5-10
+/// evaluations where golden sections alone took about 30.
 fn brent_max(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, fb: f64, c: f64) -> (f64, f64) {
     const CGOLD: f64 = 0.381_966_011_250_105_1;
     // Brent's test stops with the bracket within about four times this
-    let tol1 = 0.25e-6 * (c - a);
+    let tol1 = 0.25 * PEAK_BRACKET_FRACTION * (c - a);
     let tol2 = 2.0 * tol1;
     let (mut lo, mut hi) = (a, c);
     // minimise -f: x the best point, w the second best, v the previous w
@@ -405,9 +413,10 @@ mod tests {
             peak(0.04),
             0.1,
         );
-        assert!((tp - 0.0371).abs() < 1e-6 * 0.1, "{tp}");
-        assert!((vp - 3.0e4).abs() < 1e-6, "{vp}");
-        assert!(calls <= 15, "{calls} evaluations");
+        // the bracket is 1e-4 of the span; the value is flat to second order there
+        assert!((tp - 0.0371).abs() < 1e-4 * 0.1, "{tp}");
+        assert!((vp / 3.0e4 - 1.0).abs() < 1e-8, "{vp}");
+        assert!(calls <= 10, "{calls} evaluations");
     }
 
     #[test]
