@@ -137,10 +137,9 @@ pub struct AeroLoad {
     pub force_n: Vec3,
     /// Moment about the centre of mass, N m (structural frame).
     pub moment_nm: Vec3,
-    /// Total angle of attack, rad.
+    /// Total angle of attack, rad (the signed pitch-plane angle, which no model needs, is
+    /// the time history's to compute: `atan2(w, u)` at every evaluation cost 5 % of a run).
     pub alpha_total_rad: f64,
-    /// Signed pitch-plane angle of attack atan2(w, u), rad.
-    pub alpha_rad: f64,
 }
 
 /// Directions used by the axisymmetric models: normal-force direction and pitch axis.
@@ -202,7 +201,6 @@ impl RigidAero {
             force_n: force,
             moment_nm: moment,
             alpha_total_rad: alpha_t,
-            alpha_rad: v_rel_b.z.atan2(v_rel_b.x),
         }
     }
 }
@@ -223,15 +221,9 @@ impl ParachuteAero {
         } else {
             (0.0, Vec3::zeros(), Vec3::zeros())
         };
-        let alpha = if v > 0.0 {
-            v_rel_b.z.atan2(v_rel_b.x)
-        } else {
-            0.0
-        };
         if v <= 0.0 || qbar_pa <= 0.0 || fraction <= 0.0 {
             return AeroLoad {
                 alpha_total_rad: alpha_t,
-                alpha_rad: alpha,
                 ..AeroLoad::default()
             };
         }
@@ -243,7 +235,6 @@ impl ParachuteAero {
             force_n: force,
             moment_nm: moment,
             alpha_total_rad: alpha_t,
-            alpha_rad: alpha,
         }
     }
 
@@ -284,7 +275,7 @@ mod tests {
             l.moment_nm.y < 0.0,
             "negative Cm is nose-down at positive alpha"
         );
-        assert!((l.alpha_rad - (0.2f64).atan()).abs() < 1e-12);
+        assert!((l.alpha_total_rad - (0.2f64).atan()).abs() < 1e-12);
     }
 
     #[test]

@@ -34,7 +34,6 @@ pub(crate) struct BodyEval {
     pub v_air_i: Vec3,
     /// Local down (geodetic).
     pub down_i: Vec3,
-    pub alpha_rad: f64,
     pub alpha_total_rad: f64,
     /// Magnitude of the aerodynamic force, N.
     pub aero_force_n: f64,
@@ -42,6 +41,22 @@ pub(crate) struct BodyEval {
     pub force_i: Vec3,
     /// Net moment about the centre of mass, N m.
     pub moment_b: Vec3,
+}
+
+impl BodyEval {
+    /// Signed pitch-plane angle of attack `atan2(w, u)` of the air-relative velocity in
+    /// structural axes, rad: zero for a point mass (it flies along that velocity), NaN with no
+    /// airspeed. Computed where read (the time history), not at every evaluation.
+    pub fn pitch_plane_alpha_rad(&self, dof: Dof) -> f64 {
+        if dof == Dof::Three {
+            0.0
+        } else if self.airspeed_mps > 0.0 {
+            let vb = self.rotation.transpose() * self.v_air_i;
+            vb.z.atan2(vb.x)
+        } else {
+            f64::NAN
+        }
+    }
 }
 
 impl Default for BodyEval {
@@ -60,7 +75,6 @@ impl Default for BodyEval {
             airspeed_mps: nan,
             v_air_i: Vec3::zeros(),
             down_i: Vec3::zeros(),
-            alpha_rad: nan,
             alpha_total_rad: nan,
             aero_force_n: 0.0,
             force_i: Vec3::zeros(),
@@ -446,11 +460,9 @@ fn body_loads_and_derivatives(
             if six {
                 body.moment_b += l.moment_nm;
             }
-            body.alpha_rad = l.alpha_rad;
             body.alpha_total_rad = l.alpha_total_rad;
         } else if body.airspeed_mps > 0.0 && six {
             let vb = body.rotation.transpose() * body.v_air_i;
-            body.alpha_rad = vb.z.atan2(vb.x);
             body.alpha_total_rad = (vb.x / body.airspeed_mps).clamp(-1.0, 1.0).acos();
         }
         let o = bi * BODY_SLOTS;

@@ -69,7 +69,9 @@ impl Simulation {
                     record.airspeed_mps.push(body.airspeed_mps);
                     record.mach.push(body.mach);
                     record.dynamic_pressure_pa.push(body.dynamic_pressure_pa);
-                    record.alpha_rad.push(body.alpha_rad);
+                    record
+                        .alpha_rad
+                        .push(body.pitch_plane_alpha_rad(self.scenario.bodies[bi].dof));
                     record.alpha_total_rad.push(body.alpha_total_rad);
                     record.aero_force_n.push(body.aero_force_n);
                 } else {
