@@ -32,6 +32,7 @@ use crate::geometry::{Placed, Shape, clearance};
 use crate::math::{Quat, Vec3};
 use crate::output::{Clearance, ClearanceKind};
 use crate::scenario::{Endpoint, Scenario};
+use std::cell::RefCell;
 
 /// How far the cores of a separating pair may come back together before it counts as closing
 /// (a body flying through another), m: above the centimetres a node or a rotation moves a core.
@@ -114,7 +115,15 @@ struct Kinematics<'a> {
     position: &'a dyn Fn(usize) -> (Vec3, Vec3, Quat, Vec3),
     /// Node position and velocity.
     node: &'a dyn Fn(usize) -> (Vec3, Vec3),
+    /// Bodies already placed at this instant, by index (at an accepted point, where every
+    /// pair is sampled: a body is in many pairs, and placing it once per pair cost 4 % of an
+    /// MSL run).
+    placed: Option<&'a RefCell<Vec<Option<PlacedBody>>>>,
 }
+
+/// A body's placed shape, centre of mass, centre-of-mass velocity, inertial rate and how fast
+/// its farthest point can move relative to its centre of mass.
+type PlacedBody = (Placed, Vec3, Vec3, Vec3, f64);
 
 /// The pairs a scenario watches, in a fixed order: body pairs, then body-line pairs.
 pub(crate) fn watched_pairs(scenario: &Scenario) -> Vec<PairWatch> {
@@ -200,7 +209,20 @@ impl Simulation {
     /// The shape of body `b` placed at a state.
     /// Its placed shape, centre of mass, centre-of-mass velocity, inertial rate and how fast
     /// its farthest point can move relative to its centre of mass.
-    fn placed_body(&self, b: usize, kin: &Kinematics) -> (Placed, Vec3, Vec3, Vec3, f64) {
+    fn placed_body(&self, b: usize, kin: &Kinematics) -> PlacedBody {
+        let Some(memo) = kin.placed else {
+            return self.place_body(b, kin);
+        };
+        if let Some(p) = memo.borrow()[b] {
+            return p;
+        }
+        let p = self.place_body(b, kin);
+        memo.borrow_mut()[b] = Some(p);
+        p
+    }
+
+    /// [`Simulation::placed_body`] computed.
+    fn place_body(&self, b: usize, kin: &Kinematics) -> PlacedBody {
         let spec = &self.scenario.bodies[b];
         let status = &self.discrete.bodies[b];
         let (cm_i, velocity, q, omega_b) = (kin.position)(b);
@@ -312,8 +334,13 @@ impl Simulation {
         })
     }
 
-    /// Kinematics from the current evaluation and state.
-    fn current_sample(&self, pair: &PairWatch) -> Option<Sample> {
+    /// Kinematics from the current evaluation and state; `placed` holds the bodies placed at
+    /// this point so far (one slot per body).
+    fn current_sample(
+        &self,
+        pair: &PairWatch,
+        placed: &RefCell<Vec<Option<PlacedBody>>>,
+    ) -> Option<Sample> {
         let position = |b: usize| {
             let body = &self.eval.bodies[b];
             let o = body_offset(b);
@@ -331,6 +358,7 @@ impl Simulation {
                 t: self.t,
                 position: &position,
                 node: &node,
+                placed: Some(placed),
             },
         )
     }
@@ -377,6 +405,7 @@ impl Simulation {
                 t,
                 position: &position,
                 node: &node,
+                placed: None,
             },
         )
     }
@@ -462,12 +491,13 @@ impl Simulation {
         let arming = &self.scenario.observers.recontact;
         let (arming_distance_m, arming_time_s) = (arming.arming_distance_m, arming.arming_time_s);
         let mut pairs = std::mem::take(&mut self.recontact);
+        let placed = RefCell::new(vec![None; self.scenario.bodies.len()]);
         for pair in pairs.iter_mut() {
             if pair.topology.over || (pair.phase == Phase::Armed && t < pair.wake_s) {
                 continue;
             }
             // a member gone (a line cut): the pair keeps what it had
-            let Some(now) = self.current_sample(pair) else {
+            let Some(now) = self.current_sample(pair, &placed) else {
                 continue;
             };
             // clear and opening: closing at either end of the step (or a smaller clearance) means
