@@ -16,6 +16,12 @@
 //! velocity (damped balance) therefore come from two different balances: the velocity is the
 //! derivative of the position only when every line has the same `c/k`.
 //!
+//! A node whose lines all end on one body (stowed in it, before their chute deploys) is placed
+//! at the centroid of their far ends when every line is slack there, without Newton: among
+//! slack lines a massless node balances anywhere, and forces inside one body would cancel
+//! anyway. Placing stowed nodes by Newton at every evaluation of an entry cost a quarter of an
+//! MSL run; where it leaves them (on the edge of their slack region) is no better a convention.
+//!
 //! The net force on the node is zero (momentum is conserved) and no fake node mass makes the
 //! system stiff; a configuration with too few taut lines to hold tension (one taut line, or
 //! three non-coplanar ones) settles where they carry none, as a massless point must.

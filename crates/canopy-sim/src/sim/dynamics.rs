@@ -300,6 +300,8 @@ fn place_node(
     let guess = node_slot(y, scenario.bodies.len(), ni);
     let mut ends = std::mem::take(&mut eval.node_ends);
     ends.clear();
+    // the one body every far end is fixed to, if there is one (lines stowed in it)
+    let mut one_body: Option<Option<usize>> = None;
     for &NodeLine {
         line,
         node_is_end_a,
@@ -311,6 +313,12 @@ fn place_node(
         let l = &scenario.lines[line];
         let far = if node_is_end_a { &l.b } else { &l.a };
         if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
+            let body = end.attached.map(|a| a.body);
+            one_body = match one_body {
+                None => Some(body),
+                Some(b) if b == body => Some(b),
+                Some(_) => Some(None),
+            };
             ends.push(LineEnd {
                 line,
                 position_m: end.position,
@@ -318,9 +326,19 @@ fn place_node(
             });
         }
     }
+    let stowed = one_body
+        .flatten()
+        .and_then(|_| slack_centroid(&scenario.lines, &ends));
     if ends.is_empty() {
         eval.node_position[ni] = guess;
         eval.node_velocity[ni] = Vec3::zeros();
+    } else if let Some(centroid) = stowed {
+        // lines stowed in one body, all slack at their far ends' centroid: a balance with no
+        // force (a massless node among slack lines sits anywhere they stay slack), and the
+        // lines' forces would be internal to that body anyway. It rides with the body.
+        eval.node_position[ni] = centroid;
+        eval.node_velocity[ni] =
+            ends.iter().map(|e| e.velocity_mps).sum::<Vec3>() / ends.len() as f64;
     } else {
         // the node rides with its lines: start from where their far ends' mean motion
         // has carried the last placement (a function of t and y alone). Tried instead, both
@@ -340,6 +358,15 @@ fn place_node(
         eval.node_velocity[ni] = node_velocity(&scenario.lines, &p, &ends);
     }
     eval.node_ends = ends;
+}
+
+/// The centroid of the far ends `ends`, if every line is slack there (no further from its
+/// far end than its unstretched length).
+fn slack_centroid(lines: &[crate::scenario::LineSpec], ends: &[LineEnd]) -> Option<Vec3> {
+    let centroid = ends.iter().map(|e| e.position_m).sum::<Vec3>() / ends.len() as f64;
+    ends.iter()
+        .all(|e| (e.position_m - centroid).norm() <= lines[e.line].unstretched_length_m)
+        .then_some(centroid)
 }
 
 /// Line `li`'s tension, its direction from end a to end b, and what its ends are attached to;
@@ -547,5 +574,45 @@ pub(crate) struct Dynamics<'a> {
 impl OdeSystem for Dynamics<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         evaluate(self.scenario, self.discrete, t, y, dy, self.eval);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::line::TensionLaw;
+    use crate::scenario::{LineSpec, NodeId};
+
+    fn line(length_m: f64) -> LineSpec {
+        LineSpec {
+            name: "l".into(),
+            a: Endpoint::Node(NodeId(0)),
+            b: Endpoint::Node(NodeId(0)),
+            unstretched_length_m: length_m,
+            law: TensionLaw::Linear {
+                stiffness_n_per_m: 1000.0,
+                damping_n_s_per_m: 10.0,
+            },
+            connected: true,
+        }
+    }
+
+    fn end(line: usize, x: f64, y: f64) -> LineEnd {
+        LineEnd {
+            line,
+            position_m: Vec3::new(x, y, 0.0),
+            velocity_mps: Vec3::zeros(),
+        }
+    }
+
+    #[test]
+    fn a_stowed_node_sits_at_its_ends_centroid_only_where_every_line_is_slack_there() {
+        let lines = vec![line(2.0), line(2.0), line(1.0)];
+        // ends 1.5 m either side of the centroid and one on it: every line slack there
+        let ends = [end(0, -1.5, 0.0), end(1, 1.5, 0.0), end(2, 0.0, 0.0)];
+        assert_eq!(slack_centroid(&lines, &ends), Some(Vec3::zeros()));
+        // a 1 m line whose end is 2 m from the centroid would be taut: Newton's job
+        let ends = [end(0, -1.0, 0.0), end(1, 1.0, 0.0), end(2, 0.0, 3.0)];
+        assert_eq!(slack_centroid(&lines, &ends), None);
     }
 }

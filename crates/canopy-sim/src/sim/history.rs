@@ -3,7 +3,7 @@
 
 use super::Simulation;
 use super::dynamics::evaluate;
-use super::state::body_offset;
+use super::state::{body_offset, copy_node_slots};
 use crate::math::Quat;
 use crate::output::History;
 
@@ -35,6 +35,7 @@ impl Simulation {
             }
             if t1 > t0 {
                 self.solver.dense().state(ts, &mut y);
+                copy_node_slots(&self.y, &mut y, self.scenario.bodies.len());
             } else {
                 y.copy_from_slice(&self.y);
             }

@@ -15,6 +15,7 @@
 
 use super::Simulation;
 use super::dynamics::evaluate_line_tension;
+use super::state::copy_node_slots;
 use crate::integrator::DenseStep;
 use crate::output::{EndReason, LineLoads, RunOutput};
 
@@ -269,6 +270,7 @@ impl Simulation {
             self.solver.dense()
         };
         dense.state(t, y);
+        copy_node_slots(&self.y, y, self.scenario.bodies.len());
         evaluate_line_tension(
             &self.scenario,
             &self.discrete,

@@ -33,6 +33,16 @@ pub(crate) fn node_slot(y: &[f64], body_count: usize, node: usize) -> Vec3 {
     vec3_at(y, node_offset(body_count, node))
 }
 
+/// Copies every node's slots from `from` into `to`. A state read off a step's continuous
+/// extension holds the slots of the step's start (they are not integrated), while the
+/// placement guess extrapolates from the last kept placement (`nodes_placed_at_s`): evaluating
+/// such a state after the step was kept needs the kept slots, or the guess is off by the
+/// step's whole drift (kilometres in entry).
+pub(crate) fn copy_node_slots(from: &[f64], to: &mut [f64], body_count: usize) {
+    let o = node_offset(body_count, 0);
+    to[o..].copy_from_slice(&from[o..]);
+}
+
 /// Stores a node placement in its slots.
 pub(crate) fn set_node_slot(y: &mut [f64], body_count: usize, node: usize, p: &Vec3) {
     set_vec3(y, node_offset(body_count, node), p);
