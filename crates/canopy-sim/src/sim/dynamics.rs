@@ -106,6 +106,9 @@ pub(crate) struct Evaluation {
     pub node_failure: Option<(usize, f64)>,
     /// Work buffer for one node's line ends.
     pub node_ends: Vec<LineEnd>,
+    /// Lines of a stowed node in this evaluation (slack, their `lines` entry already written
+    /// by the placement, no force to apply).
+    stowed_lines: Vec<bool>,
 }
 
 impl Evaluation {
@@ -118,6 +121,7 @@ impl Evaluation {
             node_velocity: vec![Vec3::zeros(); scenario.nodes.len()],
             node_failure: None,
             node_ends: Vec::with_capacity(crate::line::MAX_NODE_LINES),
+            stowed_lines: vec![false; scenario.lines.len()],
         }
     }
 }
@@ -235,10 +239,14 @@ pub(crate) fn evaluate_line_tension(
         }
     }
     let l = &scenario.lines[line];
+    eval.stowed_lines.fill(false);
     for end in [&l.a, &l.b] {
         if let Endpoint::Node(n) = end {
             place_node(scenario, discrete, t, y, eval, n.0);
         }
+    }
+    if eval.stowed_lines[line] {
+        return 0.0;
     }
     line_tension(scenario, discrete, eval, line).map_or(0.0, |(tension, _, _, _)| tension)
 }
@@ -282,6 +290,7 @@ fn place_nodes(
     eval: &mut Evaluation,
 ) {
     eval.node_failure = None;
+    eval.stowed_lines.fill(false);
     for ni in 0..discrete.node_lines.len() {
         place_node(scenario, discrete, t, y, eval, ni);
     }
@@ -339,6 +348,16 @@ fn place_node(
         eval.node_position[ni] = centroid;
         eval.node_velocity[ni] =
             ends.iter().map(|e| e.velocity_mps).sum::<Vec3>() / ends.len() as f64;
+        // and its lines are slack: their extensions here, no tension
+        for e in &ends {
+            eval.stowed_lines[e.line] = true;
+            eval.lines[e.line] = LineEval {
+                present: true,
+                extension_m: (e.position_m - centroid).norm()
+                    - scenario.lines[e.line].unstretched_length_m,
+                tension_n: 0.0,
+            };
+        }
     } else {
         // the node rides with its lines: start from where their far ends' mean motion
         // has carried the last placement (a function of t and y alone). Tried instead, both
@@ -405,6 +424,9 @@ fn line_tension(
 /// Every line's tension, applied to the bodies at its ends.
 fn apply_line_tensions(scenario: &Scenario, discrete: &DiscreteState, eval: &mut Evaluation) {
     for li in 0..scenario.lines.len() {
+        if eval.stowed_lines[li] {
+            continue;
+        }
         let Some((tension, u, attached_a, attached_b)) = line_tension(scenario, discrete, eval, li)
         else {
             continue;
