@@ -187,7 +187,7 @@ impl RigidAero {
             }
         };
         let (ca, cn, cm) = (self.ca.at_cell(&cell), on_grid(&self.cn), on_grid(&self.cm));
-        let cmq = if self.cmq.x() == self.ca.x() {
+        let cmq = if self.cmq.shares_x_of(&self.ca) {
             let (i, f) = cell.x_segment();
             self.cmq.at_segment(i, f)
         } else {

@@ -229,7 +229,7 @@ impl Atmosphere {
                 // one altitude search for the components that share the east one's breakpoints
                 let (i, f) = w.east_mps.segment(h_m);
                 let on_axis = |tab: &Table1| {
-                    if tab.x() == w.east_mps.x() {
+                    if tab.shares_axis(&w.east_mps) {
                         tab.at_segment(i, f)
                     } else {
                         tab.eval(h_m)

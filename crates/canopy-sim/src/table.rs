@@ -1,5 +1,6 @@
 //! Piecewise-linear lookup tables in one and two variables, clamped at their ends.
 
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a table was refused.
@@ -81,7 +82,9 @@ fn locate(x: &[f64], t: f64) -> (usize, f64) {
 /// `y(x)` by linear interpolation; constant beyond the end breakpoints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table1 {
-    x: Vec<f64>,
+    // breakpoints shared between tables on the same axis ([`Table1::sharing_axis_of`]), so
+    // that a lookup can tell by pointer that one search serves them all
+    x: Arc<[f64]>,
     y: Vec<f64>,
 }
 
@@ -96,13 +99,13 @@ impl Table1 {
             });
         }
         check_values(&y)?;
-        Ok(Table1 { x, y })
+        Ok(Table1 { x: x.into(), y })
     }
 
     /// A table that returns `value` everywhere.
     pub fn constant(value: f64) -> Self {
         Table1 {
-            x: vec![0.0],
+            x: Arc::new([0.0]),
             y: vec![value],
         }
     }
@@ -135,6 +138,36 @@ impl Table1 {
         &self.x
     }
 
+    /// This table with its breakpoints shared with `other`'s if they are equal, so that
+    /// [`Table1::shares_axis`] says so (a construction-time check, not one per lookup).
+    pub fn sharing_axis_of(mut self, other: &Table1) -> Self {
+        if self.x == other.x {
+            self.x = Arc::clone(&other.x);
+        }
+        self
+    }
+
+    /// This table with its breakpoints shared with the first axis of `grid` if they are equal
+    /// ([`Table1::shares_x_of`]).
+    pub fn sharing_x_of(mut self, grid: &Table2) -> Self {
+        if self.x == grid.x {
+            self.x = Arc::clone(&grid.x);
+        }
+        self
+    }
+
+    /// Whether `other` has these very breakpoints (shared, see [`Table1::sharing_axis_of`]):
+    /// then a [`Table1::segment`] of one serves the other.
+    pub fn shares_axis(&self, other: &Table1) -> bool {
+        Arc::ptr_eq(&self.x, &other.x)
+    }
+
+    /// Whether these breakpoints are `grid`'s first axis, shared: then the grid's
+    /// [`Cell::x_segment`] serves this table.
+    pub fn shares_x_of(&self, grid: &Table2) -> bool {
+        Arc::ptr_eq(&self.x, &grid.x)
+    }
+
     /// Values.
     pub fn y(&self) -> &[f64] {
         &self.y
@@ -143,7 +176,7 @@ impl Table1 {
     /// Multiplies every value by `s` (used by dispersion scale factors).
     pub fn scaled(&self, s: f64) -> Self {
         Table1 {
-            x: self.x.clone(),
+            x: Arc::clone(&self.x),
             y: self.y.iter().map(|v| v * s).collect(),
         }
     }
@@ -173,8 +206,9 @@ impl Cell {
 /// Values are stored row-major: `z[i * ny + j]` is at `(x[i], y[j])`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table2 {
-    x: Vec<f64>,
-    y: Vec<f64>,
+    // axes shared between tables on the same grid ([`Table2::sharing_grid_of`])
+    x: Arc<[f64]>,
+    y: Arc<[f64]>,
     z: Vec<f64>,
 }
 
@@ -190,14 +224,18 @@ impl Table2 {
             });
         }
         check_values(&z)?;
-        Ok(Table2 { x, y, z })
+        Ok(Table2 {
+            x: x.into(),
+            y: y.into(),
+            z,
+        })
     }
 
     /// A table that returns `value` everywhere.
     pub fn constant(value: f64) -> Self {
         Table2 {
-            x: vec![0.0],
-            y: vec![0.0],
+            x: Arc::new([0.0]),
+            y: Arc::new([0.0]),
             z: vec![value],
         }
     }
@@ -244,9 +282,20 @@ impl Table2 {
         a + c.fx * (b - a)
     }
 
-    /// Whether `other` has the same breakpoints on both axes.
+    /// Whether `other` is on this very grid (shared, see [`Table2::sharing_grid_of`]): then
+    /// a [`Table2::cell`] of one serves the other.
     pub fn same_grid(&self, other: &Table2) -> bool {
-        self.x == other.x && self.y == other.y
+        Arc::ptr_eq(&self.x, &other.x) && Arc::ptr_eq(&self.y, &other.y)
+    }
+
+    /// This table with its axes shared with `other`'s if they are equal, so that
+    /// [`Table2::same_grid`] says so (a construction-time check, not one per lookup).
+    pub fn sharing_grid_of(mut self, other: &Table2) -> Self {
+        if self.x == other.x && self.y == other.y {
+            self.x = Arc::clone(&other.x);
+            self.y = Arc::clone(&other.y);
+        }
+        self
     }
 
     /// Breakpoints of the first variable.
@@ -257,8 +306,8 @@ impl Table2 {
     /// Multiplies every value by `s`.
     pub fn scaled(&self, s: f64) -> Self {
         Table2 {
-            x: self.x.clone(),
-            y: self.y.clone(),
+            x: Arc::clone(&self.x),
+            y: Arc::clone(&self.y),
             z: self.z.iter().map(|v| v * s).collect(),
         }
     }
@@ -297,7 +346,11 @@ mod tests {
         let a = Table2::new(x.clone(), y.clone(), (0..9).map(f64::from).collect()).unwrap();
         let b = Table2::new(x.clone(), y, (0..9).map(|v| f64::from(v * v)).collect()).unwrap();
         let other = Table2::new(x, vec![-1.0, 0.5, 2.0], vec![1.0; 9]).unwrap();
+        // equal axes count as one grid once shared at construction
+        assert!(!a.same_grid(&b));
+        let b = b.sharing_grid_of(&a);
         assert!(a.same_grid(&b));
+        let other = other.sharing_grid_of(&a);
         assert!(!a.same_grid(&other));
         for (s, t) in [(0.3, -0.2), (2.9, 1.7), (-5.0, 9.0), (1.0, 0.0)] {
             let cell = a.cell(s, t);
@@ -307,6 +360,9 @@ mod tests {
         // the first axis' segment is the one a Table1 on that axis finds
         let t1 = Table1::new(vec![0.0, 1.0, 3.0], vec![5.0, 6.0, 9.0]).unwrap();
         assert_eq!(a.cell(2.2, 0.0).x_segment(), t1.segment(2.2));
+        assert!(t1.clone().sharing_x_of(&a).shares_x_of(&a) && !t1.shares_x_of(&a));
+        let t2 = Table1::new(vec![0.0, 1.0, 3.0], vec![1.0; 3]).unwrap();
+        assert!(t2.sharing_axis_of(&t1).shares_axis(&t1));
     }
 
     #[test]

@@ -43,6 +43,11 @@ pub(super) fn aero(ctx: &Ctx, base: &str, a: &RawAero) -> ConfigResult<AeroModel
                         .map_err(|e| ctx.err(&format!("{base}.cmq"), e.to_string()))?,
                 )
             };
+            // one grid for the coefficients, one Mach axis for C_mq, where they are equal: a
+            // lookup then searches once for all of them
+            let cn_t = cn_t.sharing_grid_of(&ca_t);
+            let cm_t = cm_t.sharing_grid_of(&ca_t);
+            let cmq_t = cmq_t.sharing_x_of(&ca_t);
             AeroModel::Rigid(RigidAero {
                 reference_area_m2: *reference_area_m2,
                 reference_length_m: *reference_length_m,

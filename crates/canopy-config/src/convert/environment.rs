@@ -122,10 +122,12 @@ pub(super) fn atmosphere(ctx: &Ctx, a: &RawAtmosphere) -> ConfigResult<Atmospher
             .up_mps
             .clone()
             .unwrap_or_else(|| vec![0.0; w.altitude_m.len()]);
+        // one altitude axis for the three components: a lookup searches it once
+        let east_mps = mk("east_mps", &w.east_mps)?;
         atm.wind = Some(WindProfile {
-            east_mps: mk("east_mps", &w.east_mps)?,
-            north_mps: mk("north_mps", &w.north_mps)?,
-            up_mps: mk("up_mps", &up)?,
+            north_mps: mk("north_mps", &w.north_mps)?.sharing_axis_of(&east_mps),
+            up_mps: mk("up_mps", &up)?.sharing_axis_of(&east_mps),
+            east_mps,
         });
     }
     Ok(atm)
