@@ -218,6 +218,13 @@ impl Solver {
         &self.dense
     }
 
+    /// Exchanges the continuous extension of the last accepted step with `other` (a buffer of
+    /// the same size): the caller keeps the last step's without copying it, and the next
+    /// accepted step overwrites whatever the solver got back.
+    pub fn swap_dense(&mut self, other: &mut DenseStep) {
+        std::mem::swap(&mut self.dense, other);
+    }
+
     /// The method in use.
     pub fn method(&self) -> Method {
         self.method

@@ -513,7 +513,9 @@ impl Simulation {
         let t_final = time_limit.unwrap_or(limits.final_time_s);
         let t0 = self.t;
         let t_stop = self.step_limit(t_final);
-        self.previous_dense.clone_from(self.solver.dense());
+        // the last step's interpolant becomes the previous one; the solver overwrites every
+        // coefficient of the buffer it gets back when it accepts the next step
+        self.solver.swap_dense(&mut self.previous_dense);
         let step = {
             let mut dynamics = Dynamics {
                 scenario: &self.scenario,
