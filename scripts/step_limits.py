@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""What sets the integrator's step count: the lines' stiffness or the tolerance (issue 16).
+
+Runs the nominal of each shipped case (`canopy sim`) as shipped and in variants, and prints
+accepted steps and right-hand-side evaluations against the shipped run:
+
+- lines 10x softer (every `stiffness_n_per_m` and `damping_n_s_per_m` divided by 10, so the
+  lines' modes are sqrt(10) slower and keep their damping ratio): the steps a method with no
+  stability limit could save at most;
+- rtol and atol 10x and 100x looser: the steps an accuracy-limited run would shed;
+- (MSL) `atol_position_m: 1e-3`: whether the planet-centred positions' absolute tolerance binds.
+
+With `--accuracy` it also runs the accuracy example (200 dispersed MSL runs against 100x
+tighter tolerances) on the MSL scenario with 10x looser tolerances, which is what a looser
+shipped tolerance would cost in peak-load accuracy (about a minute more).
+
+Usage, from the repository root after `cargo build --release`:
+
+    python3 scripts/step_limits.py [--canopy target/release/canopy] [--accuracy]
+
+The variants are written next to the shipped scenarios (their data paths are relative) as
+`scenarios/.step-limits-*.yaml` and removed afterwards. The README's performance section and
+the issue-16 note quote its output.
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import tempfile
+
+CASES = {
+    "msl": "scenarios/mars-smart-lander.yaml",
+    "tutorial": "scenarios/single-chute-descent.yaml",
+}
+
+
+def softer_lines(text, factor):
+    """Every line's stiffness and damping divided by `factor`."""
+    for key in ("stiffness_n_per_m", "damping_n_s_per_m"):
+        text = re.sub(
+            rf"({key}: )([0-9.eE+-]+)",
+            lambda m: f"{m.group(1)}{float(m.group(2)) / factor!r}",
+            text,
+        )
+    return text
+
+
+def integrator(text, rtol_factor=1.0, atol_factor=1.0, extra=""):
+    """The `integrator:` line with rtol and atol scaled and `extra` fields added."""
+
+    def scale(m, factor):
+        return f"{m.group(1)}{float(m.group(2)) * factor!r}"
+
+    def edit(line):
+        line = re.sub(r"(rtol: )([0-9.eE+-]+)", lambda m: scale(m, rtol_factor), line)
+        line = re.sub(r"(atol: )([0-9.eE+-]+)", lambda m: scale(m, atol_factor), line)
+        if extra:
+            line = line.replace("}", f", {extra}}}", 1)
+        return line
+
+    out, n = re.subn(r"^integrator: \{.*\}", lambda m: edit(m.group(0)), text, flags=re.M)
+    if n != 1:
+        raise SystemExit("step_limits: no one-line `integrator: {...}` in the scenario")
+    return out
+
+
+def variants(case, text):
+    v = [
+        ("shipped", text),
+        ("lines 10x softer", softer_lines(text, 10.0)),
+        ("rtol, atol 10x looser", integrator(text, 10.0, 10.0)),
+        ("rtol, atol 100x looser", integrator(text, 100.0, 100.0)),
+    ]
+    if case == "msl":
+        v.append(("atol_position_m 1e-3", integrator(text, extra="atol_position_m: 1.0e-3")))
+    return v
+
+
+def run(canopy, path, work):
+    out = os.path.join(work, "run")
+    subprocess.run(
+        [canopy, "sim", path, "--out", out, "--quiet"],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    return s["steps"], s["rhs_evaluations"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--canopy", default="target/release/canopy")
+    ap.add_argument("--accuracy", action="store_true")
+    args = ap.parse_args()
+    written = []
+    try:
+        with tempfile.TemporaryDirectory() as work:
+            for case, shipped in CASES.items():
+                with open(shipped) as f:
+                    text = f.read()
+                base = None
+                for i, (name, body) in enumerate(variants(case, text)):
+                    path = os.path.join("scenarios", f".step-limits-{case}-{i}.yaml")
+                    with open(path, "w") as f:
+                        f.write(body)
+                    written.append(path)
+                    steps, evals = run(args.canopy, path, work)
+                    base = base or (steps, evals)
+                    print(
+                        f"{case:9s} {name:24s} steps {steps:5d} ({100 * (steps / base[0] - 1):+5.1f} %)"
+                        f"  evaluations {evals:6d} ({100 * (evals / base[1] - 1):+5.1f} %)"
+                    )
+            if args.accuracy:
+                with open(CASES["msl"]) as f:
+                    loose = integrator(f.read(), 10.0, 10.0)
+                scen = os.path.join("scenarios", ".step-limits-msl-loose.yaml")
+                with open(scen, "w") as f:
+                    f.write(loose)
+                written.append(scen)
+                with open("dispersions/mars-smart-lander.yaml") as f:
+                    disp = re.sub(
+                        r"^scenario: .*$",
+                        "scenario: ../scenarios/.step-limits-msl-loose.yaml",
+                        f.read(),
+                        flags=re.M,
+                    )
+                dpath = os.path.join("dispersions", ".step-limits-loose.yaml")
+                with open(dpath, "w") as f:
+                    f.write(disp)
+                written.append(dpath)
+                print("\naccuracy of the MSL scenario at 10x looser tolerances:")
+                subprocess.run(
+                    ["cargo", "run", "--release", "--quiet", "--example", "accuracy", "--", "200", "1", os.path.abspath(dpath)],
+                    check=True,
+                )
+    finally:
+        for p in written:
+            if os.path.exists(p):
+                os.remove(p)
+
+
+if __name__ == "__main__":
+    main()
