@@ -158,14 +158,15 @@ pub struct Solver {
     /// Per-component relative tolerance (0 turns it off for that component).
     pub rtol: Vec<f64>,
     /// The components the step advances and the error norm is taken over (all, unless
-    /// [`Solver::set_live`] says otherwise): components with no motion of their own (a body
+    /// [`Solver::set_live`] says otherwise), as maximal runs of consecutive indices,
+    /// `(start, end)` exclusive: the stage loops run over slices of these, which the compiler
+    /// checks once per run, not per component. Components with no motion of their own (a body
     /// not flying yet or landed, a node's placement slots) would otherwise dilute the RMS
     /// norm, and the tolerance actually held would depend on how many bodies a scenario
     /// declares.
-    live: Vec<usize>,
-    /// `live` as maximal runs of consecutive indices, `(start, end)` exclusive: the stage loops
-    /// run over slices of these, which the compiler checks once per run, not per component.
     live_runs: Vec<(usize, usize)>,
+    /// How many components `live_runs` holds (the RMS norm's divisor).
+    live_count: usize,
     h_next: f64,
     dense: DenseStep,
     /// Work counters.
@@ -190,8 +191,8 @@ impl Solver {
             tmp: vec![0.0; n],
             atol: vec![atol; n],
             rtol: vec![rtol; n],
-            live: (0..n).collect(),
             live_runs: vec![(0, n)],
+            live_count: n,
             h_next: h,
             dense: DenseStep::new(n),
             stats: SolverStats::default(),
@@ -202,10 +203,10 @@ impl Solver {
     /// and steps only those: every other component must have a zero derivative (it is carried
     /// over unchanged, as the step would leave it).
     pub fn set_live(&mut self, live: impl IntoIterator<Item = usize>) {
-        self.live.clear();
-        self.live.extend(live);
         self.live_runs.clear();
-        for &i in &self.live {
+        self.live_count = 0;
+        for i in live {
+            self.live_count += 1;
             match self.live_runs.last_mut() {
                 Some((_, end)) if *end == i => *end += 1,
                 _ => self.live_runs.push((i, i + 1)),
@@ -373,12 +374,14 @@ impl Solver {
     fn worst_component(&self, y: &[f64], f0: &[f64], h: f64, y_out: &[f64]) -> usize {
         let [_, _, k3, k4, k5, k6, k7] = &self.k;
         let mut worst = (0, -1.0);
-        for &i in &self.live {
-            let e =
-                h * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let r = (e / (self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs()))).abs();
-            if r > worst.1 {
-                worst = (i, r);
+        for &(a, b) in &self.live_runs {
+            for i in a..b {
+                let e = h
+                    * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let r = (e / (self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs()))).abs();
+                if r > worst.1 {
+                    worst = (i, r);
+                }
             }
         }
         worst.0
@@ -454,7 +457,7 @@ impl Solver {
                 sum += r * r;
             }
         }
-        (sum / self.live.len().max(1) as f64).sqrt()
+        (sum / self.live_count.max(1) as f64).sqrt()
     }
 }
 
