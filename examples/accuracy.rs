@@ -25,7 +25,7 @@ type AllErrors = BTreeMap<String, Vec<f64>>;
 
 fn tighten(mut sc: Scenario) -> Scenario {
     match &mut sc.method {
-        Method::DormandPrince { rtol, atol, .. } => {
+        Method::DormandPrince { rtol, atol, .. } | Method::RosenbrockW { rtol, atol, .. } => {
             *rtol /= 100.0;
             *atol /= 100.0;
         }

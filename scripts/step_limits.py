@@ -8,7 +8,10 @@ accepted steps and right-hand-side evaluations against the shipped run:
   lines' modes are sqrt(10) slower and keep their damping ratio): the steps a method with no
   stability limit could save at most;
 - rtol and atol 10x and 100x looser: the steps an accuracy-limited run would shed;
-- (MSL) `atol_position_m: 1e-3`: whether the planet-centred positions' absolute tolerance binds.
+- (MSL) `atol_position_m: 1e-3`: whether the planet-centred positions' absolute tolerance binds;
+- the Rosenbrock-W method (`method: ros34pw2`, L-stable, third order) instead of Dormand-Prince,
+  as shipped and with the lines 10x stiffer (the tutorial also 100x): what an implicit method
+  buys, and where (issue 16, item 3: the method is chosen by these numbers).
 
 With `--accuracy` it also runs the accuracy example (200 dispersed MSL runs against 100x
 tighter tolerances) on the MSL scenario with 10x looser tolerances, which is what a looser
@@ -66,6 +69,14 @@ def integrator(text, rtol_factor=1.0, atol_factor=1.0, extra=""):
     return out
 
 
+def rosenbrock(text):
+    """The same scenario integrated by ROS34PW2 at the same tolerances."""
+    out, n = re.subn(r"method: dopri5", "method: ros34pw2", text)
+    if n != 1:
+        raise SystemExit("step_limits: the scenario does not use `method: dopri5` once")
+    return out
+
+
 def variants(case, text):
     v = [
         ("shipped", text),
@@ -75,6 +86,11 @@ def variants(case, text):
     ]
     if case == "msl":
         v.append(("atol_position_m 1e-3", integrator(text, extra="atol_position_m: 1.0e-3")))
+    v.append(("ros34pw2", rosenbrock(text)))
+    for stiffer in [10.0] if case == "msl" else [10.0, 100.0]:
+        stiff = softer_lines(text, 1.0 / stiffer)
+        v.append((f"lines {stiffer:.0f}x stiffer", stiff))
+        v.append((f"lines {stiffer:.0f}x stiffer, ros34pw2", rosenbrock(stiff)))
     return v
 
 
@@ -110,8 +126,8 @@ def main():
                     steps, evals = run(args.canopy, path, work)
                     base = base or (steps, evals)
                     print(
-                        f"{case:9s} {name:24s} steps {steps:5d} ({100 * (steps / base[0] - 1):+5.1f} %)"
-                        f"  evaluations {evals:6d} ({100 * (evals / base[1] - 1):+5.1f} %)"
+                        f"{case:9s} {name:30s} steps {steps:6d} ({100 * (steps / base[0] - 1):+5.1f} %)"
+                        f"  evaluations {evals:7d} ({100 * (evals / base[1] - 1):+5.1f} %)"
                     )
             if args.accuracy:
                 with open(CASES["msl"]) as f:

@@ -3,6 +3,7 @@
 mod cli;
 mod hostile;
 mod malformed;
+mod methods;
 mod nominal;
 
 use std::path::PathBuf;

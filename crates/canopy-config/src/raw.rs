@@ -589,28 +589,32 @@ pub struct RawReference {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, tag = "method", rename_all = "snake_case")]
 pub enum RawIntegrator {
-    Dopri5 {
-        rtol: f64,
-        atol: f64,
-        #[serde(default)]
-        initial_step_s: Option<f64>,
-        #[serde(default)]
-        min_step_s: Option<f64>,
-        #[serde(default)]
-        max_step_s: Option<f64>,
-        /// Absolute tolerances by kind (each defaults to `atol`).
-        #[serde(default)]
-        atol_position_m: Option<f64>,
-        #[serde(default)]
-        atol_velocity_mps: Option<f64>,
-        #[serde(default)]
-        atol_attitude: Option<f64>,
-        #[serde(default)]
-        atol_rate_radps: Option<f64>,
-    },
-    Rk4 {
-        step_s: f64,
-    },
+    Dopri5(RawAdaptive),
+    Ros34pw2(RawAdaptive),
+    Rk4 { step_s: f64 },
+}
+
+/// The settings of an adaptive method (`dopri5`, `ros34pw2`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAdaptive {
+    pub rtol: f64,
+    pub atol: f64,
+    #[serde(default)]
+    pub initial_step_s: Option<f64>,
+    #[serde(default)]
+    pub min_step_s: Option<f64>,
+    #[serde(default)]
+    pub max_step_s: Option<f64>,
+    /// Absolute tolerances by kind (each defaults to `atol`).
+    #[serde(default)]
+    pub atol_position_m: Option<f64>,
+    #[serde(default)]
+    pub atol_velocity_mps: Option<f64>,
+    #[serde(default)]
+    pub atol_attitude: Option<f64>,
+    #[serde(default)]
+    pub atol_rate_radps: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -348,48 +348,51 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
     }
     if let Some(m) = &raw.integrator {
         sc.method = match m {
-            RawIntegrator::Dopri5 {
-                rtol,
-                atol,
-                initial_step_s,
-                min_step_s,
-                max_step_s,
-                atol_position_m,
-                atol_velocity_mps,
-                atol_attitude,
-                atol_rate_radps,
-            } => {
+            RawIntegrator::Dopri5(a) | RawIntegrator::Ros34pw2(a) => {
                 let kinds = [
-                    atol_position_m,
-                    atol_velocity_mps,
-                    atol_attitude,
-                    atol_rate_radps,
+                    a.atol_position_m,
+                    a.atol_velocity_mps,
+                    a.atol_attitude,
+                    a.atol_rate_radps,
                 ];
                 if kinds.iter().any(|k| k.is_some()) {
-                    let or_atol = |k: &Option<f64>| k.unwrap_or(*atol);
+                    let or_atol = |k: Option<f64>| k.unwrap_or(a.atol);
                     sc.atol_by_kind = Some(canopy_sim::AbsoluteTolerances {
-                        position_m: or_atol(atol_position_m),
-                        velocity_mps: or_atol(atol_velocity_mps),
-                        attitude: or_atol(atol_attitude),
-                        rate_radps: or_atol(atol_rate_radps),
+                        position_m: or_atol(a.atol_position_m),
+                        velocity_mps: or_atol(a.atol_velocity_mps),
+                        attitude: or_atol(a.atol_attitude),
+                        rate_radps: or_atol(a.atol_rate_radps),
                     });
                 }
-                let d = Method::default();
                 let Method::DormandPrince {
                     initial_step_s: h0,
                     min_step_s: hmin,
                     max_step_s: hmax,
                     ..
-                } = d
+                } = Method::default()
                 else {
                     unreachable!()
                 };
-                Method::DormandPrince {
-                    rtol: *rtol,
-                    atol: *atol,
-                    initial_step_s: initial_step_s.unwrap_or(h0),
-                    min_step_s: min_step_s.unwrap_or(hmin),
-                    max_step_s: max_step_s.unwrap_or(hmax),
+                let (rtol, atol) = (a.rtol, a.atol);
+                let initial_step_s = a.initial_step_s.unwrap_or(h0);
+                let min_step_s = a.min_step_s.unwrap_or(hmin);
+                let max_step_s = a.max_step_s.unwrap_or(hmax);
+                if matches!(m, RawIntegrator::Ros34pw2(_)) {
+                    Method::RosenbrockW {
+                        rtol,
+                        atol,
+                        initial_step_s,
+                        min_step_s,
+                        max_step_s,
+                    }
+                } else {
+                    Method::DormandPrince {
+                        rtol,
+                        atol,
+                        initial_step_s,
+                        min_step_s,
+                        max_step_s,
+                    }
                 }
             }
             RawIntegrator::Rk4 { step_s } => Method::Rk4 { step_s: *step_s },

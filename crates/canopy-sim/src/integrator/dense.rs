@@ -5,8 +5,8 @@
 //! Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.6 (their DOPRI5's `CONTD5`). With
 //! `θ = (t - t0)/h`, `Δ = y1 - y0`:
 //! `y(θ) = y0 + θ (Δ + (1-θ) (h f0 - Δ + θ (Δ - h f1 - (h f0 - Δ) + (1-θ) h Σ d_i k_i)))`.
-//! RK4: the same form without the last term, which is the cubic Hermite interpolant through
-//! `y0, f0, y1, f1`.
+//! RK4 and Rosenbrock-W: the same form without the last term, which is the cubic Hermite
+//! interpolant through `y0, f0, y1, f1`.
 
 const D1: f64 = -12715105075.0 / 11282082432.0;
 const D3: f64 = 87487479700.0 / 32700410799.0;
@@ -48,7 +48,7 @@ impl DenseStep {
     /// (`(start, end)`, end exclusive); every other component has no derivative and is held
     /// at `y0`.
     #[allow(clippy::too_many_arguments)]
-    fn set_hermite(
+    pub(super) fn set_hermite(
         &mut self,
         t0: f64,
         h: f64,

@@ -1,4 +1,5 @@
-//! Explicit Runge-Kutta integrators: adaptive Dormand-Prince 5(4) and fixed-step RK4.
+//! Integrators: adaptive Dormand-Prince 5(4) and fixed-step RK4 (explicit), and the adaptive
+//! Rosenbrock-W 3(2) method ROS34PW2 for stiff lines (linearly implicit, `rosenbrock`).
 //!
 //! Dormand & Prince (1980), J. Comp. Appl. Math. 6(1); coefficients and step-size control as in
 //! Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4-5 (FSAL, 5th-order propagation, error norm
@@ -12,6 +13,20 @@
 pub enum Method {
     /// Dormand-Prince 5(4) with error control.
     DormandPrince {
+        /// Relative tolerance (velocities, attitudes, rates).
+        rtol: f64,
+        /// Absolute tolerance, in SI units of each state component.
+        atol: f64,
+        /// First step, s.
+        initial_step_s: f64,
+        /// Smallest step before the run fails, s.
+        min_step_s: f64,
+        /// Largest step, s.
+        max_step_s: f64,
+    },
+    /// ROS34PW2 Rosenbrock-W 3(2) with error control (L-stable: its step is not held to the
+    /// lines' stiff modes); the fields mean what they mean for Dormand-Prince.
+    RosenbrockW {
         /// Relative tolerance (velocities, attitudes, rates).
         rtol: f64,
         /// Absolute tolerance, in SI units of each state component.
@@ -43,6 +58,7 @@ impl Default for Method {
 }
 
 mod dense;
+mod rosenbrock;
 
 pub use dense::DenseStep;
 
@@ -143,8 +159,10 @@ pub struct SolverStats {
     pub accepted: usize,
     /// Rejected adaptive steps.
     pub rejected: usize,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations (the Jacobians' included).
     pub rhs_evals: usize,
+    /// Jacobians computed (Rosenbrock-W only).
+    pub jacobians: usize,
 }
 
 /// Integrator state and work buffers.
@@ -169,6 +187,8 @@ pub struct Solver {
     live_count: usize,
     h_next: f64,
     dense: DenseStep,
+    /// The Rosenbrock-W method's Jacobian and `W` factors (empty for the explicit methods).
+    jacobian: rosenbrock::Jacobian,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -178,6 +198,12 @@ impl Solver {
     pub fn new(method: Method, n: usize) -> Self {
         let (atol, rtol, h) = match method {
             Method::DormandPrince {
+                rtol,
+                atol,
+                initial_step_s,
+                ..
+            }
+            | Method::RosenbrockW {
                 rtol,
                 atol,
                 initial_step_s,
@@ -195,6 +221,7 @@ impl Solver {
             live_count: n,
             h_next: h,
             dense: DenseStep::new(n),
+            jacobian: rosenbrock::Jacobian::default(),
             stats: SolverStats::default(),
         }
     }
@@ -203,6 +230,7 @@ impl Solver {
     /// and steps only those: every other component must have a zero derivative (it is carried
     /// over unchanged, as the step would leave it).
     pub fn set_live(&mut self, live: impl IntoIterator<Item = usize>) {
+        self.jacobian.invalidate();
         self.live_runs.clear();
         self.live_count = 0;
         for i in live {
@@ -233,8 +261,10 @@ impl Solver {
 
     /// Resets the proposed step (after a discontinuity such as an event action).
     pub fn reset_step(&mut self) {
+        self.jacobian.invalidate();
         self.h_next = match self.method {
-            Method::DormandPrince { initial_step_s, .. } => initial_step_s,
+            Method::DormandPrince { initial_step_s, .. }
+            | Method::RosenbrockW { initial_step_s, .. } => initial_step_s,
             Method::Rk4 { step_s } => step_s,
         };
     }
@@ -270,7 +300,16 @@ impl Solver {
                 min_step_s,
                 max_step_s,
                 ..
+            }
+            | Method::RosenbrockW {
+                min_step_s,
+                max_step_s,
+                ..
             } => {
+                let implicit = matches!(self.method, Method::RosenbrockW { .. });
+                // the error estimate's order plus one: 5 for DOPRI5's 4th-order one, 3 for
+                // ROS34PW2's 2nd-order one
+                let exponent = if implicit { 1.0 / 3.0 } else { 0.2 };
                 let mut h = self.h_next.min(max_step_s);
                 let mut rejected = false;
                 loop {
@@ -278,7 +317,11 @@ impl Solver {
                     if last {
                         h = t_max - t;
                     }
-                    let err = self.dopri(sys, t, y, f0, h, y_new);
+                    let err = if implicit {
+                        self.rosenbrock(sys, t, y, f0, h, y_new)
+                    } else {
+                        self.dopri(sys, t, y, f0, h, y_new)
+                    };
                     if !err.is_finite() {
                         // a blow-up inside the step: retry smaller, as for a large error
                         if h <= min_step_s {
@@ -286,6 +329,9 @@ impl Solver {
                         }
                         self.stats.rejected += 1;
                         rejected = true;
+                        if implicit {
+                            self.jacobian.retry_with_new();
+                        }
                         h *= 0.1;
                         continue;
                     }
@@ -293,21 +339,30 @@ impl Solver {
                     // the line modes' stability rather than accuracy sets the step, growing
                     // again at once is rejected again. (A PI controller, DOPRI5's β = 0.04,
                     // was measured too: 1 % more instructions over 10 MSL runs.)
-                    let fac_error = err.powf(0.2);
+                    let fac_error = err.powf(exponent);
                     if err <= 1.0 {
-                        // FSAL: k7 is f(t + h, y_new)
-                        f_new.copy_from_slice(&self.k[6]);
                         self.stats.accepted += 1;
-                        let [_, k2, k3, k4, k5, k6, k7] = &self.k;
-                        self.dense.dormand_prince(
-                            t,
-                            h,
-                            y,
-                            f0,
-                            y_new,
-                            [k2, k3, k4, k5, k6, k7],
-                            &self.live_runs,
-                        );
+                        if implicit {
+                            sys.rhs(t + h, y_new, f_new);
+                            self.stats.rhs_evals += 1;
+                            self.jacobian.accepted();
+                            // cubic Hermite through both ends: third order, as the method
+                            self.dense
+                                .set_hermite(t, h, y, f0, y_new, f_new, &self.live_runs);
+                        } else {
+                            // FSAL: k7 is f(t + h, y_new)
+                            f_new.copy_from_slice(&self.k[6]);
+                            let [_, k2, k3, k4, k5, k6, k7] = &self.k;
+                            self.dense.dormand_prince(
+                                t,
+                                h,
+                                y,
+                                f0,
+                                y_new,
+                                [k2, k3, k4, k5, k6, k7],
+                                &self.live_runs,
+                            );
+                        }
                         let mut fac = if err == 0.0 {
                             MAX_GROWTH
                         } else {
@@ -324,10 +379,18 @@ impl Solver {
                     }
                     self.stats.rejected += 1;
                     rejected = true;
+                    if implicit {
+                        // a stale W shows as a rejection: the retry gets a new Jacobian
+                        self.jacobian.retry_with_new();
+                    }
                     let tried = h;
                     h *= (SAFETY / fac_error).max(MAX_SHRINK);
                     if h < min_step_s {
-                        let worst = self.worst_component(y, f0, tried, y_new);
+                        let worst = if implicit {
+                            self.worst_of(&self.tmp, y, y_new)
+                        } else {
+                            self.worst_component(y, f0, tried, y_new)
+                        };
                         return Err(StepFailure::StepTooSmall {
                             t_s: t,
                             h_s: h,
@@ -367,6 +430,21 @@ impl Solver {
             y_out[i] = y[i] + h / 6.0 * (f0[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         self.stats.rhs_evals += 3;
+    }
+
+    /// The live component with the largest scaled error in `errors` (a step's error vector).
+    fn worst_of(&self, errors: &[f64], y: &[f64], y_out: &[f64]) -> usize {
+        let mut worst = (0, -1.0);
+        for &(a, b) in &self.live_runs {
+            for i in a..b {
+                let sc = self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs());
+                let r = (errors[i] / sc).abs();
+                if r > worst.1 {
+                    worst = (i, r);
+                }
+            }
+        }
+        worst.0
     }
 
     /// The component with the largest scaled error of the step of `h` just tried (stages still

@@ -556,6 +556,13 @@ impl Scenario {
                 initial_step_s,
                 min_step_s,
                 max_step_s,
+            }
+            | Method::RosenbrockW {
+                rtol,
+                atol,
+                initial_step_s,
+                min_step_s,
+                max_step_s,
             } => {
                 positive("integrator.rtol".into(), rtol)?;
                 positive("integrator.atol".into(), atol)?;

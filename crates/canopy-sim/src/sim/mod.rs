@@ -191,7 +191,9 @@ impl Simulation {
             set_node_slot(&mut y, body_count, ni, &p);
         }
         let mut solver = Solver::new(scenario.method, n);
-        if let Method::DormandPrince { rtol, atol, .. } = scenario.method {
+        if let Method::DormandPrince { rtol, atol, .. } | Method::RosenbrockW { rtol, atol, .. } =
+            scenario.method
+        {
             let kinds = scenario
                 .atol_by_kind
                 .unwrap_or(AbsoluteTolerances::uniform(atol));
@@ -537,7 +539,8 @@ impl Simulation {
                 time_s: t_s,
                 step_s: h_s,
                 floor_s: match self.scenario.method {
-                    Method::DormandPrince { min_step_s, .. } => min_step_s,
+                    Method::DormandPrince { min_step_s, .. }
+                    | Method::RosenbrockW { min_step_s, .. } => min_step_s,
                     Method::Rk4 { step_s } => step_s,
                 },
                 what: self.describe_component(worst),
