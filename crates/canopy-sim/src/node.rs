@@ -12,9 +12,16 @@
 //!
 //! The node velocity then comes from the balance of the full line tensions
 //! `Σ max(0, k_i e_i + c_i û_i·(v_i - w)) û_i = 0`, which is linear in `w` and solved as a 3x3
-//! system with the tension-only clamp as an active set. Position (spring-only balance) and
+//! system with the tension-only clamp as an active set (a tabulated damping `c(ė)` iterated
+//! on). An active set that does not settle in [`MAX_ACTIVE_SET_ITERATIONS`] leaves a force on
+//! the node: that too is reported, and fails the run. Position (spring-only balance) and
 //! velocity (damped balance) therefore come from two different balances: the velocity is the
-//! derivative of the position only when every line has the same `c/k`.
+//! derivative of the position only when every line has the same `c/k` (the shipped lines do;
+//! dispersed ones do not). The consistent alternative, the node's position integrated from its
+//! damped-balance velocity, was built and measured (issue 16): it adds the lines' relaxation
+//! mode `k/c` (100 /s for the shipped lines), which holds Dormand-Prince to 0.033 s steps
+//! under the canopies and tripled the Mars Smart Lander's steps (2415 to 7331) for load
+//! changes of at most 0.7 %.
 //!
 //! A node whose lines all end on one body (stowed in it, before their chute deploys) is placed
 //! at the centroid of their far ends when every line is slack there, without Newton: among
@@ -170,13 +177,39 @@ fn balance_within(
     }
 }
 
-/// Node velocity from the damped force balance of its taut lines (see module docs).
-pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> Vec3 {
+/// The node velocity the damped balance of its lines gives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeRate {
+    /// The node's velocity, inertial, m/s.
+    pub velocity_mps: Vec3,
+    /// Magnitude of the net line force left on the node at that velocity, N.
+    pub residual_n: f64,
+    /// Whether that force is within a micrometre of stretch on the taut lines' summed
+    /// stiffness (the placement's tolerance).
+    pub converged: bool,
+}
+
+/// Active-set (and tabulated-damping) iterations before a node rate is given up.
+pub const MAX_ACTIVE_SET_ITERATIONS: usize = 12;
+
+/// Node velocity from the damped force balance of its lines at node position `p` (see module
+/// docs), with the force that balance leaves.
+pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> NodeRate {
+    node_velocity_within(lines, p, ends, MAX_ACTIVE_SET_ITERATIONS)
+}
+
+fn node_velocity_within(
+    lines: &[LineSpec],
+    p: &Vec3,
+    ends: &[LineEnd],
+    max_iterations: usize,
+) -> NodeRate {
     let n = ends.len();
     let mut u = [Vec3::zeros(); MAX_NODE_LINES];
     let mut e = [0.0; MAX_NODE_LINES];
     let mut k = [0.0; MAX_NODE_LINES];
     let mut c = [0.0; MAX_NODE_LINES];
+    let mut tabulated = [false; MAX_NODE_LINES];
     let mut v_ref = Vec3::zeros();
     let mut c_sum = 0.0;
     for (i, end) in ends.iter().enumerate() {
@@ -189,21 +222,26 @@ pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> Vec3 {
         k[i] = ki;
         c[i] = ci;
         c_sum += ci;
+        tabulated[i] = matches!(l.law, TensionLaw::Tabulated { .. });
         v_ref += end.velocity_mps;
     }
     v_ref /= n.max(1) as f64;
-    // tiny regularisation: with no taut line the node drifts with its neighbours
+    let any_tabulated = tabulated[..n].iter().any(|t| *t);
+    // the tension of line i at node velocity w (positive pulls the node towards its far end)
+    let tension =
+        |i: usize, c_i: f64, w: &Vec3| k[i] * e[i] + c_i * u[i].dot(&(ends[i].velocity_mps - w));
+    // tiny regularisation: directions no taut line reaches drift with the neighbours
     let eps = 1e-12 * c_sum.max(1.0);
     let mut active = [false; MAX_NODE_LINES];
     for i in 0..n {
         active[i] = e[i] > 0.0;
     }
-    let mut tabulated = [false; MAX_NODE_LINES];
-    for (i, end) in ends.iter().enumerate() {
-        tabulated[i] = matches!(lines[end.line].law, TensionLaw::Tabulated { .. });
-    }
     let mut pdot = v_ref;
-    for _iter in 0..12 {
+    let mut settled = !active[..n].iter().any(|x| *x);
+    for _ in 0..max_iterations {
+        if settled {
+            break;
+        }
         // damping of tabulated laws depends on the extension rate at the current guess
         for i in 0..n {
             if tabulated[i] {
@@ -220,7 +258,7 @@ pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> Vec3 {
                 b += (k[i] * e[i] + c[i] * u[i].dot(&ends[i].velocity_mps)) * u[i];
             }
         }
-        // with no taut line the regularised solve is exactly the neighbours' mean velocity
+        let previous = pdot;
         pdot = if active[..n].iter().any(|x| *x) {
             solve_spd3(&a, &b).unwrap_or(v_ref)
         } else {
@@ -233,7 +271,7 @@ pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> Vec3 {
             if e[i] <= 0.0 {
                 continue;
             }
-            let t = k[i] * e[i] + c[i] * u[i].dot(&(ends[i].velocity_mps - pdot));
+            let t = tension(i, c[i], &pdot);
             if active[i]
                 && t < -1e-9 * (1.0 + k[i] * e[i].abs())
                 && worst.is_none_or(|(_, w)| t < w)
@@ -249,11 +287,30 @@ pub fn node_velocity(lines: &[LineSpec], p: &Vec3, ends: &[LineEnd]) -> Vec3 {
             active[i] = false;
             changed = true;
         }
-        if !changed && !tabulated.iter().any(|t| *t) {
-            break;
-        }
+        let moved = (pdot - previous).norm();
+        settled = !changed && (!any_tabulated || moved <= 1e-12 * (1.0 + pdot.norm()));
     }
-    pdot
+    // what is left: the clamped tensions at this velocity, tabulated damping at its own rate
+    let mut net = Vec3::zeros();
+    let mut k_sum = 0.0;
+    for i in 0..n {
+        if e[i] <= 0.0 {
+            continue;
+        }
+        let l = &lines[ends[i].line];
+        let rate = u[i].dot(&(ends[i].velocity_mps - pdot));
+        let c_i = l.law.coefficients(e[i], rate, l.unstretched_length_m).1;
+        net += tension(i, c_i, &pdot).max(0.0) * u[i];
+        k_sum += k[i];
+    }
+    let residual_n = net.norm();
+    NodeRate {
+        velocity_mps: pdot,
+        residual_n,
+        // the placement's standard: a micrometre of stretch on the taut lines' summed
+        // stiffness (planet-centred ends round to 5e-10 m, 3e-5 N on a 60 kN/m riser)
+        converged: residual_n <= 1e-6 * k_sum,
+    }
 }
 
 #[cfg(test)]
@@ -303,5 +360,59 @@ mod tests {
         let short = balance_within(&lines, &far, &ends, 1);
         assert!(!short.converged, "{short:?}");
         assert!(short.residual_n > 1e-6 * 3000.0, "{short:?}");
+    }
+
+    #[test]
+    fn the_node_velocity_balances_springs_and_dampers_with_unequal_damping() {
+        let (mut lines, mut ends) = three_lines();
+        // c/k differs line to line, and the far ends move
+        for (l, c) in lines.iter_mut().zip([5.0, 20.0, 60.0]) {
+            l.law = TensionLaw::Linear {
+                stiffness_n_per_m: 1000.0,
+                damping_n_s_per_m: c,
+            };
+        }
+        for (e, v) in ends.iter_mut().zip([
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, -0.5, 0.2),
+            Vec3::new(0.3, 0.3, 0.0),
+        ]) {
+            e.velocity_mps = v;
+        }
+        let p = Vec3::new(0.3, -0.2, 0.1);
+        let rate = node_velocity(&lines, &p, &ends);
+        assert!(rate.converged, "{rate:?}");
+        // independent check: the net Kelvin-Voigt force at (p, w) vanishes
+        let mut net = Vec3::zeros();
+        for (l, end) in lines.iter().zip(&ends) {
+            let d = end.position_m - p;
+            let u = d / d.norm();
+            let TensionLaw::Linear {
+                stiffness_n_per_m: k,
+                damping_n_s_per_m: c,
+            } = l.law
+            else {
+                unreachable!()
+            };
+            let t = k * (d.norm() - 1.0) + c * u.dot(&(end.velocity_mps - rate.velocity_mps));
+            assert!(t > 0.0, "all three lines taut here");
+            net += t * u;
+        }
+        // rounding: ~3000 N of tension balanced to 1e-9 of it
+        assert!(net.norm() < 3e-6, "{net:?}");
+        assert!(rate.residual_n < 3e-6, "{rate:?}");
+    }
+
+    #[test]
+    fn a_node_rate_left_unbalanced_says_so() {
+        let (lines, ends) = three_lines();
+        let p = Vec3::new(0.3, -0.2, 0.1);
+        assert!(node_velocity(&lines, &p, &ends).converged);
+        // the same solve allowed no iteration keeps the far ends' mean velocity, which leaves
+        // the taut lines' spring force on the node, and says so: this is what fails a run
+        // instead of flying on
+        let cut = node_velocity_within(&lines, &p, &ends, 0);
+        assert!(!cut.converged, "{cut:?}");
+        assert!(cut.residual_n > 100.0, "{cut:?}");
     }
 }

@@ -374,7 +374,11 @@ fn place_node(
         }
         let p = balance.position_m;
         eval.node_position[ni] = p;
-        eval.node_velocity[ni] = node_velocity(&scenario.lines, &p, &ends);
+        let rate = node_velocity(&scenario.lines, &p, &ends);
+        if !rate.converged && eval.node_failure.is_none() {
+            eval.node_failure = Some((ni, rate.residual_n));
+        }
+        eval.node_velocity[ni] = rate.velocity_mps;
     }
     eval.node_ends = ends;
 }

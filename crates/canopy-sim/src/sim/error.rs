@@ -40,16 +40,17 @@ pub enum SimError {
         /// The last event before it.
         after: String,
     },
-    /// A swivel's placement did not balance its lines' forces (see `node`).
+    /// A swivel's placement or velocity did not balance its lines' forces (see `node`).
     #[error(
-        "node '{node}' not balanced at t = {time_s:.6} s: {residual_n:.3e} N of spring force left after Newton gave up ({after})"
+        "node '{node}' not balanced at t = {time_s:.6} s: {residual_n:.3e} N of line force left when its placement (Newton) or its velocity (the damped balance's active set) gave up ({after})"
     )]
     NodeBalance {
         /// The node.
         node: String,
         /// Time, s.
         time_s: f64,
-        /// Net spring force left on it, N.
+        /// Net force left on it, N: spring force for a placement, spring and damping for a
+        /// velocity.
         residual_n: f64,
         /// The last event before it.
         after: String,
