@@ -11,7 +11,21 @@ pub const CASES: &[(&str, &str)] = &[
     ),
     (
         "unknown-field",
-        ":34:5: lines.riser: unknown field `stifness_n_per_m`",
+        ":34:5: lines.riser.stifness_n_per_m: unknown field `stifness_n_per_m`",
+    ),
+    // inside tagged mappings serde reports no path and the enclosing mapping's place (or the
+    // document's start); the index puts the field where it is written
+    (
+        "unknown-field-in-integrator",
+        ":41:53: integrator.atool: unknown field `atool`",
+    ),
+    (
+        "unknown-field-in-aero",
+        ":10:17: aero.dgb.drag_scael: unknown field `drag_scael`",
+    ),
+    (
+        "unknown-field-in-planet",
+        ":3:60: planet.ground_altitude: unknown field `ground_altitude`",
     ),
     (
         "unknown-part",
@@ -214,10 +228,11 @@ fn check_suite(
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     files.sort();
-    let stems: Vec<String> = files
+    let mut stems: Vec<String> = files
         .iter()
         .map(|f| f.trim_end_matches(".yaml").to_string())
         .collect();
+    stems.sort();
     let mut expected: Vec<String> = cases.iter().map(|(s, _)| s.to_string()).collect();
     expected.sort();
     assert_eq!(stems, expected, "{folder}: files and expectations differ");

@@ -241,6 +241,26 @@ impl PathIndex {
         self.map.is_empty()
     }
 
+    /// The one key named `key` at or below `prefix` (empty: anywhere), with its full path and
+    /// location; none if there is no such key or more than one.
+    pub fn unique_key_under(&self, prefix: &str, key: &str) -> Option<(String, (usize, usize))> {
+        let mut found = None;
+        for (path, at) in &self.map {
+            let under = prefix.is_empty()
+                || path
+                    .strip_prefix(prefix)
+                    .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['));
+            let named = path == key || path.ends_with(&format!(".{key}"));
+            if under && named {
+                if found.is_some() {
+                    return None;
+                }
+                found = Some((path.clone(), *at));
+            }
+        }
+        found
+    }
+
     /// Location of `path`, or of its nearest indexed ancestor.
     pub fn locate(&self, path: &str) -> Option<(usize, usize)> {
         let mut p = path.to_string();
@@ -268,5 +288,23 @@ mod tests {
         assert_eq!(i.locate("a.b"), Some((2, 6)));
         assert_eq!(i.locate("a.c[1].y[1]"), Some((5, 14)));
         assert_eq!(i.locate("a.c[0].x.missing"), Some((4, 10)));
+    }
+
+    #[test]
+    fn finds_a_key_by_name_only_where_it_is_unique() {
+        let doc = "a:\n  b: 1\n  c:\n    - x: 2\n    - x: 3\nd:\n  b: 4\n";
+        let i = PathIndex::build(doc).unwrap();
+        assert_eq!(i.unique_key_under("a", "b"), Some(("a.b".into(), (2, 6))));
+        assert_eq!(i.unique_key_under("d", "b"), Some(("d.b".into(), (7, 6))));
+        // two of them: no guess
+        assert_eq!(i.unique_key_under("", "b"), None);
+        assert_eq!(i.unique_key_under("a", "x"), None);
+        assert_eq!(
+            i.unique_key_under("a.c[1]", "x"),
+            Some(("a.c[1].x".into(), (5, 10)))
+        );
+        assert_eq!(i.unique_key_under("a", "missing"), None);
+        // `ab` is not under `a`
+        assert_eq!(i.unique_key_under("a", "ab"), None);
     }
 }

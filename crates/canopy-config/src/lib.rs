@@ -77,6 +77,35 @@ pub fn load_scenario(path: &Path) -> Result<LoadedScenario, ConfigError> {
     convert::parse_scenario(&text, path)
 }
 
+/// [`yaml_error`], with an unknown field placed where it is written: inside a tagged mapping
+/// (`integrator: {method: ...}`, an aero model's `type:`) serde has buffered the content and
+/// reports the enclosing mapping or the document's start, and no path. When `index` holds
+/// exactly one key of that name under the path serde gives, the error takes its line, column
+/// and full path.
+pub fn yaml_error_indexed(
+    file: &Path,
+    e: serde_yaml::Error,
+    index: &index::PathIndex,
+) -> ConfigError {
+    let mut err = yaml_error(file, e);
+    let field = err
+        .message
+        .strip_prefix("unknown field `")
+        .and_then(|rest| rest.split_once('`'))
+        .map(|(name, _)| name.to_string());
+    if let Some(name) = field
+        && let Some((path, (line, column))) = index.unique_key_under(&err.path, &name)
+    {
+        // serde's own place, where it has one on that line, is the key's (the index has the
+        // value's)
+        if line != err.line {
+            (err.line, err.column) = (line, column);
+        }
+        err.path = path;
+    }
+    err
+}
+
 /// A serde YAML error as a located [`ConfigError`] in `file` (serde's own trailing
 /// " at line L column C" dropped, since the location leads the message).
 pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {

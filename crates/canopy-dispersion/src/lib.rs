@@ -230,7 +230,8 @@ fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigEr
             "the file is empty; a dispersion file needs `scenario` and `parameters`",
         ));
     }
-    let raw: RawFile = serde_yaml::from_str(text).map_err(|e| serde_error(file, e))?;
+    let raw: RawFile = serde_yaml::from_str(text)
+        .map_err(|e| canopy_config::yaml_error_indexed(file, e, &d.index))?;
     let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
     if raw.scenario.trim().is_empty() {
         return Err(d.err("scenario", "must name the scenario file"));

@@ -215,7 +215,7 @@ impl ScenarioSource {
                 "the file is empty; a scenario needs name, planet, atmosphere, parts and bodies",
             ));
         }
-        let serde_err = |e| crate::yaml_error(file, e);
+        let serde_err = |e| crate::yaml_error_indexed(file, e, &index);
         let raw: RawScenario = serde_yaml::from_str(text).map_err(serde_err)?;
         let document: serde_yaml::Value = serde_yaml::from_str(text).map_err(serde_err)?;
         let mut base = finish(&ctx, &raw, file, text)?;
