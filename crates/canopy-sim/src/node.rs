@@ -182,10 +182,12 @@ fn balance_within(
 pub struct NodeRate {
     /// The node's velocity, inertial, m/s.
     pub velocity_mps: Vec3,
-    /// Magnitude of the net line force left on the node at that velocity, N.
+    /// Magnitude of the net line force left on the node at that velocity, N, where the
+    /// balance did not settle (0 where it did: a solve on a settled active set balances by
+    /// construction, to rounding).
     pub residual_n: f64,
-    /// Whether that force is within a micrometre of stretch on the taut lines' summed
-    /// stiffness (the placement's tolerance).
+    /// Whether the active set settled, or else whether the force left is within a micrometre
+    /// of stretch on the taut lines' summed stiffness (the placement's tolerance).
     pub converged: bool,
 }
 
@@ -238,6 +240,7 @@ fn node_velocity_within(
     }
     let mut pdot = v_ref;
     let mut settled = !active[..n].iter().any(|x| *x);
+    let mut solved = true;
     for _ in 0..max_iterations {
         if settled {
             break;
@@ -259,8 +262,12 @@ fn node_velocity_within(
             }
         }
         let previous = pdot;
+        solved = true;
         pdot = if active[..n].iter().any(|x| *x) {
-            solve_spd3(&a, &b).unwrap_or(v_ref)
+            solve_spd3(&a, &b).unwrap_or_else(|| {
+                solved = false;
+                v_ref
+            })
         } else {
             v_ref
         };
@@ -289,6 +296,14 @@ fn node_velocity_within(
         }
         let moved = (pdot - previous).norm();
         settled = !changed && (!any_tabulated || moved <= 1e-12 * (1.0 + pdot.norm()));
+    }
+    if settled && solved {
+        // the last solve was on the settled active set: it balances by construction
+        return NodeRate {
+            velocity_mps: pdot,
+            residual_n: 0.0,
+            converged: true,
+        };
     }
     // what is left: the clamped tensions at this velocity, tabulated damping at its own rate
     let mut net = Vec3::zeros();
