@@ -4,14 +4,15 @@
 Runs the nominal of each shipped case (`canopy sim`) as shipped and in variants, and prints
 accepted steps and right-hand-side evaluations against the shipped run:
 
-- lines 10x softer (every `stiffness_n_per_m` and `damping_n_s_per_m` divided by 10, so the
-  lines' modes are sqrt(10) slower and keep their damping ratio): the steps a method with no
-  stability limit could save at most;
+- lines 10x softer (every `stiffness_n_per_m` and `damping_n_s_per_m` divided by 10: the
+  lines' modes are sqrt(10) slower, c/k is kept and the damping ratio falls by sqrt(10)): how
+  much of the step count the line modes set;
 - rtol and atol 10x and 100x looser: the steps an accuracy-limited run would shed;
 - (MSL) `atol_position_m: 1e-3`: whether the planet-centred positions' absolute tolerance binds;
 - the Rosenbrock-W method (`method: ros34pw2`, L-stable, third order) instead of Dormand-Prince,
-  as shipped and with the lines 10x stiffer (the tutorial also 100x): what an implicit method
-  buys, and where (issue 16, item 3: the method is chosen by these numbers).
+  as shipped and with the lines 10x stiffer (the tutorial also 100x; stiffness and damping both
+  scaled, so the damping ratio grows by sqrt(10) and 10): what an implicit method buys, and
+  where (issue 16, item 3: the method is chosen by these numbers).
 
 With `--accuracy` it also runs the accuracy example (200 dispersed MSL runs against 100x
 tighter tolerances) on the MSL scenario with 10x looser tolerances, which is what a looser

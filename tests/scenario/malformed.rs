@@ -17,15 +17,15 @@ pub const CASES: &[(&str, &str)] = &[
     // document's start); the index puts the field where it is written
     (
         "unknown-field-in-integrator",
-        ":41:53: integrator.atool: unknown field `atool`",
+        ":41:46: integrator.atool: unknown field `atool`",
     ),
     (
         "unknown-field-in-aero",
-        ":10:17: aero.dgb.drag_scael: unknown field `drag_scael`",
+        ":10:5: aero.dgb.drag_scael: unknown field `drag_scael`",
     ),
     (
         "unknown-field-in-planet",
-        ":3:60: planet.ground_altitude: unknown field `ground_altitude`",
+        ":3:43: planet.ground_altitude: unknown field `ground_altitude`",
     ),
     (
         "unknown-part",

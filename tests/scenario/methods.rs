@@ -72,6 +72,8 @@ fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_st
         let reference = tutorial(stiffer, dopri, 100.0);
         let out = tutorial(stiffer, rosenbrock, 1.0);
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        assert_eq!(out.lines.len(), reference.lines.len());
+        assert!(!out.lines.is_empty());
         for (l, r) in out.lines.iter().zip(&reference.lines) {
             for (what, a, b) in [
                 ("snatch", l.snatch_peak_n, r.snatch_peak_n),
@@ -85,6 +87,8 @@ fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_st
                 );
             }
         }
+        assert_eq!(out.clearances.len(), reference.clearances.len());
+        assert!(!out.clearances.is_empty());
         for (c, r) in out.clearances.iter().zip(&reference.clearances) {
             assert!(
                 (c.min_clearance_m - r.min_clearance_m).abs() < 0.01,
@@ -96,10 +100,11 @@ fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_st
             );
         }
         assert_eq!(out.touchdowns.len(), reference.touchdowns.len());
+        assert!(!out.touchdowns.is_empty());
         for (t, r) in out.touchdowns.iter().zip(&reference.touchdowns) {
             let miss = (t.downrange_m - r.downrange_m).hypot(t.crossrange_m - r.crossrange_m);
             assert!(
-                miss < 1.0,
+                miss < 0.01,
                 "riser x{stiffer}: {} lands {miss} m off",
                 t.body
             );

@@ -19,6 +19,8 @@ pub const MAX_EXPANDED_NODES: u64 = 1_000_000;
 #[derive(Debug, Default, Clone)]
 pub struct PathIndex {
     map: HashMap<String, (usize, usize)>,
+    /// Where each mapping key is written, by the path of its value.
+    keys: HashMap<String, (usize, usize)>,
 }
 
 enum Frame {
@@ -138,6 +140,7 @@ impl PathIndex {
                                 });
                             }
                             keys.insert(k.clone(), at);
+                            idx.keys.entry(child(path, &k)).or_insert(at);
                             *key = Some(k);
                         }
                     },
@@ -242,10 +245,10 @@ impl PathIndex {
     }
 
     /// The one key named `key` at or below `prefix` (empty: anywhere), with its full path and
-    /// location; none if there is no such key or more than one.
+    /// where the key itself is written; none if there is no such key or more than one.
     pub fn unique_key_under(&self, prefix: &str, key: &str) -> Option<(String, (usize, usize))> {
         let mut found = None;
-        for (path, at) in &self.map {
+        for (path, at) in &self.keys {
             let under = prefix.is_empty()
                 || path
                     .strip_prefix(prefix)
@@ -292,19 +295,19 @@ mod tests {
 
     #[test]
     fn finds_a_key_by_name_only_where_it_is_unique() {
-        let doc = "a:\n  b: 1\n  c:\n    - x: 2\n    - x: 3\nd:\n  b: 4\n";
+        let doc = "a:\n  b: 1\n  c:\n    - x: 2\n    - x: 3\nd:\n  b: 4\nab: {y: 9}\n";
         let i = PathIndex::build(doc).unwrap();
-        assert_eq!(i.unique_key_under("a", "b"), Some(("a.b".into(), (2, 6))));
-        assert_eq!(i.unique_key_under("d", "b"), Some(("d.b".into(), (7, 6))));
+        let found = |p: &str, k: &str| i.unique_key_under(p, k);
+        // the key's own place, not its value's
+        assert_eq!(found("a", "b"), Some(("a.b".into(), (2, 3))));
+        assert_eq!(found("d", "b"), Some(("d.b".into(), (7, 3))));
         // two of them: no guess
-        assert_eq!(i.unique_key_under("", "b"), None);
-        assert_eq!(i.unique_key_under("a", "x"), None);
-        assert_eq!(
-            i.unique_key_under("a.c[1]", "x"),
-            Some(("a.c[1].x".into(), (5, 10)))
-        );
-        assert_eq!(i.unique_key_under("a", "missing"), None);
-        // `ab` is not under `a`
-        assert_eq!(i.unique_key_under("a", "ab"), None);
+        assert_eq!(found("", "b"), None);
+        assert_eq!(found("a", "x"), None);
+        assert_eq!(found("a.c[1]", "x"), Some(("a.c[1].x".into(), (5, 7))));
+        assert_eq!(found("a", "missing"), None);
+        // `ab.y` is not under `a`, though its path starts with it
+        assert_eq!(found("a", "y"), None);
+        assert_eq!(found("", "y"), Some(("ab.y".into(), (8, 6))));
     }
 }

@@ -80,8 +80,8 @@ pub fn load_scenario(path: &Path) -> Result<LoadedScenario, ConfigError> {
 /// [`yaml_error`], with an unknown field placed where it is written: inside a tagged mapping
 /// (`integrator: {method: ...}`, an aero model's `type:`) serde has buffered the content and
 /// reports the enclosing mapping or the document's start, and no path. When `index` holds
-/// exactly one key of that name under the path serde gives, the error takes its line, column
-/// and full path.
+/// exactly one key of that name under the path serde gives, the error takes that key's line,
+/// column and full path.
 pub fn yaml_error_indexed(
     file: &Path,
     e: serde_yaml::Error,
@@ -96,12 +96,7 @@ pub fn yaml_error_indexed(
     if let Some(name) = field
         && let Some((path, (line, column))) = index.unique_key_under(&err.path, &name)
     {
-        // serde's own place, where it has one on that line, is the key's (the index has the
-        // value's)
-        if line != err.line {
-            (err.line, err.column) = (line, column);
-        }
-        err.path = path;
+        (err.path, err.line, err.column) = (path, line, column);
     }
     err
 }

@@ -13,8 +13,8 @@
 //! The node velocity then comes from the balance of the full line tensions
 //! `Σ max(0, k_i e_i + c_i û_i·(v_i - w)) û_i = 0`, which is linear in `w` and solved as a 3x3
 //! system with the tension-only clamp as an active set (a tabulated damping `c(ė)` iterated
-//! on). An active set that does not settle in [`MAX_ACTIVE_SET_ITERATIONS`] leaves a force on
-//! the node: that too is reported, and fails the run. Position (spring-only balance) and
+//! on). An active set that does not settle in [`MAX_ACTIVE_SET_ITERATIONS`] may leave a force on
+//! the node: above the placement's tolerance that too is reported, and fails the run. Position (spring-only balance) and
 //! velocity (damped balance) therefore come from two different balances: the velocity is the
 //! derivative of the position only when every line has the same `c/k` (the shipped lines do;
 //! dispersed ones do not). The consistent alternative, the node's position integrated from its

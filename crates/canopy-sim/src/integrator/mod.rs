@@ -323,6 +323,11 @@ impl Solver {
                         self.dopri(sys, t, y, f0, h, y_new)
                     };
                     if !err.is_finite() {
+                        // a derivative that is not finite at the step's start itself (met by
+                        // the Jacobian): no smaller step helps
+                        if implicit && self.jacobian.non_finite.is_some() {
+                            return Err(StepFailure::NonFinite { t_s: t });
+                        }
                         // a blow-up inside the step: retry smaller, as for a large error
                         if h <= min_step_s {
                             return Err(StepFailure::NonFinite { t_s: t });
@@ -335,7 +340,8 @@ impl Solver {
                         h *= 0.1;
                         continue;
                     }
-                    // h_new = 0.9 h err^-1/5, with no growth straight after a rejection: where
+                    // h_new = 0.9 h err^-1/5 (err^-1/3 for ROS34PW2), with no growth straight
+                    // after a rejection: where
                     // the line modes' stability rather than accuracy sets the step, growing
                     // again at once is rejected again. (A PI controller, DOPRI5's β = 0.04,
                     // was measured too: 1 % more instructions over 10 MSL runs.)

@@ -56,6 +56,9 @@ pub(super) struct Jacobian {
     age: Option<usize>,
     /// Whether `matrix` was computed for the step being tried.
     fresh: bool,
+    /// A state component whose perturbation gave a non-finite derivative, if the last
+    /// Jacobian met one: no smaller step can help that.
+    pub(super) non_finite: Option<usize>,
     /// Work vector for the solves.
     rhs: Vec<f64>,
 }
@@ -157,6 +160,7 @@ impl Solver {
     /// one right-hand side per live component.
     fn compute_jacobian<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64], f0: &[f64]) {
         let jac = &mut self.jacobian;
+        jac.non_finite = None;
         jac.index.clear();
         for &(a, b) in &self.live_runs {
             jac.index.extend(a..b);
@@ -180,7 +184,11 @@ impl Solver {
             sys.rhs(t, perturbed, column);
             perturbed[j] = y[j];
             for (r, &i) in jac.index.iter().enumerate() {
-                jac.matrix[r * n + c] = (column[i] - f0[i]) / delta;
+                let d = (column[i] - f0[i]) / delta;
+                if !d.is_finite() && jac.non_finite.is_none() {
+                    jac.non_finite = Some(j);
+                }
+                jac.matrix[r * n + c] = d;
             }
         }
         self.stats.rhs_evals += n;
@@ -190,7 +198,9 @@ impl Solver {
     }
 
     /// One ROS34PW2 step of `h` from `(t, y)`, `f0 = f(t, y)`, into `y_out`; returns the
-    /// scaled error norm (infinite if `W` is singular). The error vector is left in `self.tmp`.
+    /// scaled error norm. The error vector is left in `self.tmp`. A singular `W` gives an
+    /// infinite norm and `y_out = y`; a non-finite Jacobian a NaN norm, `y_out = y` with the
+    /// component whose perturbation failed set to NaN, and `jacobian.non_finite` set.
     pub(super) fn rosenbrock<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -203,7 +213,13 @@ impl Solver {
         if self.jacobian.age.is_none() {
             self.compute_jacobian(sys, t, y, f0);
         }
+        if let Some(j) = self.jacobian.non_finite {
+            y_out.copy_from_slice(y);
+            y_out[j] = f64::NAN;
+            return f64::NAN;
+        }
         if !self.jacobian.factor(h) {
+            y_out.copy_from_slice(y);
             return f64::INFINITY;
         }
         let runs = &self.live_runs;
@@ -508,5 +524,25 @@ mod tests {
         let (e1, e2) = (error(0.01), error(0.005));
         let ratio = e1 / e2;
         assert!(ratio > 6.5 && ratio < 9.5, "ratio {ratio} ({e1:e}, {e2:e})");
+    }
+
+    /// `y' = sqrt(1 - y)`: finite at `y = 1`, not a hair above it.
+    struct Edge;
+    impl OdeSystem for Edge {
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = (1.0 - y[0]).sqrt();
+        }
+    }
+
+    #[test]
+    fn a_jacobian_that_is_not_finite_fails_the_step_at_once() {
+        let mut s = Solver::new(adaptive(1e-6, true), 1);
+        let (y, f0) = ([1.0], [0.0]);
+        let (mut y1, mut f1) = ([0.0], [0.0]);
+        let got = s.step(&mut Edge, 0.0, &y, &f0, 1.0, &mut y1, &mut f1);
+        assert_eq!(got, Err(super::super::StepFailure::NonFinite { t_s: 0.0 }));
+        // no smaller step was tried, and the state names the component
+        assert_eq!(s.stats.rejected, 0);
+        assert!(y1[0].is_nan());
     }
 }
