@@ -392,6 +392,7 @@ impl Solver {
                     let tried = h;
                     h *= (SAFETY / fac_error).max(MAX_SHRINK);
                     if h < min_step_s {
+                        // ROS34PW2 left its error vector in `tmp`
                         let worst = if implicit {
                             self.worst_of(&self.tmp, y, y_new)
                         } else {
@@ -453,22 +454,18 @@ impl Solver {
         worst.0
     }
 
-    /// The component with the largest scaled error of the step of `h` just tried (stages still
-    /// in `self.k`); computed only on failure, so the accepted path is untouched.
-    fn worst_component(&self, y: &[f64], f0: &[f64], h: f64, y_out: &[f64]) -> usize {
+    /// The component with the largest scaled error of the Dormand-Prince step of `h` just
+    /// tried (stages still in `self.k`; its error vector is written to `self.tmp`); computed
+    /// only on failure, so the accepted path is untouched.
+    fn worst_component(&mut self, y: &[f64], f0: &[f64], h: f64, y_out: &[f64]) -> usize {
         let [_, _, k3, k4, k5, k6, k7] = &self.k;
-        let mut worst = (0, -1.0);
         for &(a, b) in &self.live_runs {
             for i in a..b {
-                let e = h
+                self.tmp[i] = h
                     * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                let r = (e / (self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs()))).abs();
-                if r > worst.1 {
-                    worst = (i, r);
-                }
             }
         }
-        worst.0
+        self.worst_of(&self.tmp, y, y_out)
     }
 
     /// Dormand-Prince stages; returns the scaled error norm. Only the live components are
