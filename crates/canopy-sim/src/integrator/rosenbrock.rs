@@ -10,8 +10,8 @@
 //! error estimate `Σ e_j u_j`. `a = α Γ⁻¹`, `c = diag(Γ)⁻¹ - Γ⁻¹`, `m = b Γ⁻¹`,
 //! `e = (b - b̂) Γ⁻¹` are computed from the published `α, Γ, b, b̂` (the test
 //! `transformed_coefficients_come_from_the_published_tableau` recomputes them). The explicit
-//! time dependence `∂f/∂t`
-//! is left out of `W`: a W-method's order holds for any `W`, and the stiffness is in `y`.
+//! time dependence `∂f/∂t` is left out of `W`: a W-method's order holds for any `W`, and the
+//! stiffness is in `y`.
 
 use super::{OdeSystem, Solver};
 
