@@ -485,7 +485,7 @@ mod tests {
     }
 
     /// The pendulum at t = 4 from θ = 1 rad at rest, steps of `h` under `m`.
-    fn pendulum(m: Method) -> [f64; 2] {
+    fn pendulum(m: Method) -> ([f64; 2], super::super::SolverStats) {
         let mut s = Solver::new(m, 2);
         let (mut t, mut y, mut f) = (0.0, [1.0, 0.0], [0.0; 2]);
         Pendulum.rhs(t, &y, &mut f);
@@ -497,14 +497,14 @@ mod tests {
             y = y1;
             f = f1;
         }
-        y
+        (y, s.stats)
     }
 
     #[test]
     fn third_order_holds_with_a_jacobian_kept_over_many_steps() {
         // the Jacobian is refreshed every 20 accepted steps only: a Rosenbrock method that
         // needed the exact one would fall to first or second order here
-        let exact = pendulum(Method::DormandPrince {
+        let (exact, _) = pendulum(Method::DormandPrince {
             rtol: 1e-13,
             atol: 1e-13,
             initial_step_s: 1e-3,
@@ -512,13 +512,16 @@ mod tests {
             max_step_s: 0.01,
         });
         let error = |h: f64| {
-            let y = pendulum(Method::RosenbrockW {
+            let (y, stats) = pendulum(Method::RosenbrockW {
                 rtol: 1.0,
                 atol: 1.0,
                 initial_step_s: h,
                 min_step_s: 1e-12,
                 max_step_s: h,
             });
+            // one Jacobian per 20 accepted steps (none rejected at this loose tolerance)
+            assert_eq!(stats.rejected, 0);
+            assert_eq!(stats.jacobians, stats.accepted.div_ceil(20), "{stats:?}");
             (y[0] - exact[0]).abs().max((y[1] - exact[1]).abs())
         };
         let (e1, e2) = (error(0.01), error(0.005));
