@@ -5,6 +5,9 @@
 //! - body-line: a sphere of 0.2 m crossing a line 1 m off it: 0.8 m;
 //! - fly-through: a body that separates into its parent's centre counts (negative clearance);
 //! - clean push-off: the same separation pushed the other way does not (positive clearance);
+//! - a point drifting away from another at 5 m/s and snatched back past it at 65 m/s by a line
+//!   to a heavy body: its pass 1 m off is caught (a pair used to sleep through it, for a time
+//!   set by the 5 m/s it was opening at);
 //! - every body pair and every deployed body-line pair is watched without being listed.
 
 use super::common::*;
@@ -198,4 +201,66 @@ fn a_clean_push_off_from_an_overlapped_start_is_not_a_recontact() {
     // it starts 1 m inside (1.5 - 2.5) and opens at about 5.5 m/s (push shared by the masses):
     // never closes again, so it reports its clearance at the end, well clear
     assert!(c.min_clearance_m > 5.0, "{} m", c.min_clearance_m);
+}
+
+/// A point `b` 3.16 m from a point `t` drifts away from it at 5 m/s (armed at once: arming time
+/// 1 µs, arming distance 100 m); a 150 m line to a heavy body moving the other way at 30 m/s goes
+/// taut at 3.9 s and snatches `b` back at 65 m/s, past `t` at 1 m (every motion is along x at
+/// y = 1 m, so the pass is exactly 1 m off).
+#[test]
+fn a_pass_after_a_snatch_is_not_slept_through() {
+    let mut sc = flat_vacuum(0.0);
+    sc.method = dopri(1e-7, 1e-6, 2.0);
+    sc.limits.final_time_s = 4.6;
+    sc.observers.recontact.arming_distance_m = 100.0;
+    sc.observers.recontact.arming_time_s = 1e-6;
+    let mut ids = Vec::new();
+    for (name, mass_kg, r, v) in [
+        ("t", 10.0, [0.0, 0.0, 0.0], [0.0; 3]),
+        ("b", 10.0, [3.0, 1.0, 0.0], [5.0, 0.0, 0.0]),
+        ("tug", 1e6, [-10.0, 1.0, 0.0], [-30.0, 0.0, 0.0]),
+    ] {
+        let p = sc.add_part(part(name, mass_kg, Vec3::zeros(), [1.0, 1.0, 1.0]));
+        let mut body = body(name, vec![p], Dof::Three, Some(state(r, v, [0.0; 3])));
+        body.shape = point_sphere(0.0);
+        sc.add_body(body);
+        ids.push(p);
+    }
+    sc.add_line(LineSpec {
+        name: "tow".into(),
+        a: Endpoint::Part {
+            part: ids[2],
+            point_m: Vec3::zeros(),
+        },
+        b: Endpoint::Part {
+            part: ids[1],
+            point_m: Vec3::zeros(),
+        },
+        unstretched_length_m: 150.0,
+        law: canopy_sim::line::TensionLaw::Linear {
+            stiffness_n_per_m: 1e4,
+            damping_n_s_per_m: 0.0,
+        },
+        connected: true,
+    });
+    let out = Simulation::new(sc).unwrap().run().unwrap();
+    let c = out
+        .clearances
+        .iter()
+        .find(|c| (c.a.as_str(), c.b.as_str()) == ("t", "b"))
+        .unwrap();
+    assert!(
+        (c.min_clearance_m - 1.0).abs() < 1e-3,
+        "{} m at {} s",
+        c.min_clearance_m,
+        c.time_s
+    );
+    // back past it after the snatch (taut at 3.91 s, 22.6 m out), at the elastic rebound's
+    // 65 m/s
+    assert!(c.time_s > 3.9 && c.time_s < 4.6, "{} s", c.time_s);
+    assert!(
+        (c.relative_speed_mps - 65.0).abs() < 0.5,
+        "{} m/s",
+        c.relative_speed_mps
+    );
 }

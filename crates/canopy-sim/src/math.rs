@@ -249,9 +249,58 @@ pub fn is_positive_definite(m: &Mat3) -> bool {
     sym && m.cholesky().is_some()
 }
 
+/// How far the cubic with values `c0`, `c1` and rates `r0`, `r1` at the ends of a step of `h`
+/// dips below the lower end inside it (0 if it does not).
+pub fn hermite_dip(c0: f64, r0: f64, c1: f64, r1: f64, h: f64) -> f64 {
+    // p(s) = c0 + m0 s + a s^2 + b s^3 on s in [0, 1], p'(s) = m0 + 2 a s + 3 b s^2
+    let (m0, m1) = (r0 * h, r1 * h);
+    let a = 3.0 * (c1 - c0) - 2.0 * m0 - m1;
+    let b = 2.0 * (c0 - c1) + m0 + m1;
+    let p = |s: f64| c0 + s * (m0 + s * (a + s * b));
+    let (qa, qb, qc) = (3.0 * b, 2.0 * a, m0);
+    let roots: [f64; 2] = if qa.abs() <= 1e-12 * (qb.abs() + qc.abs()) {
+        [if qb != 0.0 { -qc / qb } else { f64::NAN }, f64::NAN]
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            [f64::NAN; 2]
+        } else {
+            let sq = disc.sqrt();
+            [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)]
+        }
+    };
+    let lowest = roots
+        .iter()
+        .filter(|s| **s > 0.0 && **s < 1.0)
+        .map(|s| p(*s))
+        .fold(c0.min(c1), f64::min);
+    c0.min(c1) - lowest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hermite_dip_is_exact_for_a_parabola_and_sees_a_motion_that_turned_inside_the_step() {
+        // (s - 0.5)^2 on [0, 1]: values 0.25 at both ends, rates -1 and 1, minimum 0
+        assert!((hermite_dip(0.25, -1.0, 0.25, 1.0, 1.0) - 0.25).abs() < 1e-15);
+        // on a step of 2 s the same values with rates halved are the same curve
+        assert!((hermite_dip(0.25, -0.5, 0.25, 0.5, 2.0) - 0.25).abs() < 1e-15);
+        // monotone: no dip
+        assert_eq!(hermite_dip(0.0, 1.0, 1.0, 1.0, 1.0), 0.0);
+        // a straight line through a minimum at an end: none inside
+        assert_eq!(hermite_dip(1.0, -1.0, 0.0, -1.0, 1.0), 0.0);
+        // the MSL subsonic chute at the supersonic riser (issue 16): closing at 0.95 m/s, then
+        // opening at 68 m/s, over 0.063 s. The parabola through the end rates alone dips
+        // 0.4 mm; the end values (-0.285 m to 0.361 m) say the motion turned hard, and the
+        // cubic through them dips some 0.2 m (the pass went through the line)
+        let (c0, r0, c1, r1, h) = (-0.285, -0.950, 0.361, 68.27, 0.0627);
+        let parabola = r0 * r0 * h / (2.0 * (r1 - r0));
+        assert!(parabola < 1e-3, "{parabola}");
+        let dip = hermite_dip(c0, r0, c1, r1, h);
+        assert!(dip > 0.1 && dip < 0.5, "{dip}");
+    }
 
     #[test]
     fn matrix_round_trip() {

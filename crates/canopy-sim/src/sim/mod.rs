@@ -87,8 +87,12 @@ pub struct Simulation {
     line_observers: Vec<LineObserverState>,
     /// Every watched recontact pair.
     recontact: Vec<PairWatch>,
-    /// Node placements at the previous accepted point (recontact interpolates between them).
+    /// Node placements at the previous accepted point (recontact interpolates between them),
+    /// and its time, s.
     previous_node_position: Vec<Vec3>,
+    previous_node_time_s: f64,
+    /// How far every body and line has moved (sleeping recontact pairs wake on it).
+    travel: recontact::Travel,
     deploys: Vec<Option<DeployConditions>>,
     touchdowns: Vec<Touchdown>,
     events: Vec<EventRecord>,
@@ -240,6 +244,12 @@ impl Simulation {
             line_observers,
             recontact,
             previous_node_position: vec![Vec3::zeros(); scenario.nodes.len()],
+            previous_node_time_s: f64::NAN,
+            travel: recontact::Travel::new(
+                scenario.bodies.len(),
+                scenario.lines.len(),
+                scenario.nodes.len(),
+            ),
             deploys,
             touchdowns: Vec::new(),
             events: Vec::new(),
