@@ -87,12 +87,20 @@ pub(crate) struct PairWatch {
     closest: Option<Closest>,
     /// The last sample and its time.
     last: Option<(f64, Sample)>,
-    /// An armed pair far from its closest approach so far: its clearance and its members'
-    /// summed travel when it fell asleep, m.
-    asleep: Option<(f64, f64)>,
+    /// An armed pair far from its closest approach so far, and what it fell asleep on.
+    asleep: Option<Asleep>,
     /// What the line topology says of the pair, which changes only with the discrete state
     /// ([`Simulation::refresh_pair_topology`]).
     topology: PairTopology,
+}
+
+/// What a sleeping pair wakes on.
+#[derive(Clone, Copy, Debug)]
+struct Asleep {
+    /// Its clearance when it fell asleep, m.
+    clearance_m: f64,
+    /// Its members' summed planet-fixed travel then, m ([`travel::Travel`]).
+    travel_m: f64,
 }
 
 /// The line-topology facts a pair is sampled by, kept between discrete changes: asking the
@@ -188,16 +196,13 @@ pub fn recontact_pairs(scenario: &Scenario) -> Vec<(String, String, ClearanceKin
 
 impl Simulation {
     /// A pair's members' summed travel, and its last increment, m.
-    fn pair_travel(&self, pair: &PairWatch) -> (f64, f64) {
+    fn pair_travel(&self, body: usize, other: Other) -> (f64, f64) {
         let tr = &self.travel;
-        let (other, other_step) = match pair.other {
+        let (other, other_step) = match other {
             Other::Body(o) => (tr.body_m(o), tr.body_step_m(o)),
             Other::Line(l) => (tr.line_m(l), tr.line_step_m(l)),
         };
-        (
-            tr.body_m(pair.body) + other,
-            tr.body_step_m(pair.body) + other_step,
-        )
+        (tr.body_m(body) + other, tr.body_step_m(body) + other_step)
     }
 
     /// Recomputes every pair's [`PairTopology`] (after a discrete change: an event's actions,
@@ -233,12 +238,14 @@ impl Simulation {
             if pair.topology.over {
                 continue;
             }
-            if let Some((clearance_m, travel_m)) = pair.asleep {
+            if let Some(sleep) = pair.asleep {
                 // asleep while it cannot have closed to its best, nor close to it in a step
-                // like the last one
-                let (now_m, step_m) = self.pair_travel(pair);
+                // like the last one. (A second check on the members' motion relative to each
+                // other, for bodies descending together, cost more than the samples it saved:
+                // 292.7 M instructions per MSL run against 290.6 M.)
+                let (now_m, step_m) = self.pair_travel(pair.body, pair.other);
                 let best = pair.closest.map_or(f64::NEG_INFINITY, |c| c.clearance_m);
-                if clearance_m - (now_m - travel_m) - step_m > best {
+                if sleep.clearance_m - (now_m - sleep.travel_m) - step_m > best {
                     continue;
                 }
                 pair.asleep = None;
@@ -307,18 +314,21 @@ impl Simulation {
                     prev.separation_rate_mps.min(0.0),
                     now.separation_rate_mps.max(0.0),
                 );
-                let dip = (r0 * r0 * (t - t_prev) / (2.0 * (r1 - r0)).max(1e-12)).max(hermite_dip(
-                    prev.clearance_m,
-                    prev.separation_rate_mps,
-                    now.clearance_m,
-                    now.separation_rate_mps,
-                    t - t_prev,
-                ));
-                let worth = 2.0 * dip > 1e-3_f64.max(1e-3 * best.abs().min(now.clearance_m.abs()));
                 let turns = prev.separation_rate_mps <= 0.0 && now.separation_rate_mps >= 0.0;
+                let worth = || {
+                    let dip =
+                        (r0 * r0 * (t - t_prev) / (2.0 * (r1 - r0)).max(1e-12)).max(hermite_dip(
+                            prev.clearance_m,
+                            prev.separation_rate_mps,
+                            now.clearance_m,
+                            now.separation_rate_mps,
+                            t - t_prev,
+                        ));
+                    2.0 * dip > 1e-3_f64.max(1e-3 * best.abs().min(now.clearance_m.abs()))
+                };
                 if turns
-                    && worth
                     && prev.clearance_m.min(now.clearance_m) - reach < best
+                    && worth()
                     && let Some((tc, s)) = self.locate_closest(pair, t_prev, t)
                 {
                     offer(pair, tc, &s);
@@ -358,12 +368,15 @@ impl Simulation {
                 offer(pair, t, &now);
                 // asleep only if that skips a step or more: waking costs a sample at the step's
                 // start
-                let (travel_m, step_m) = self.pair_travel(pair);
+                let (travel_m, step_m) = self.pair_travel(pair.body, pair.other);
                 if pair
                     .closest
                     .is_some_and(|c| now.clearance_m - c.clearance_m > 2.0 * step_m)
                 {
-                    pair.asleep = Some((now.clearance_m, travel_m));
+                    pair.asleep = Some(Asleep {
+                        clearance_m: now.clearance_m,
+                        travel_m,
+                    });
                 }
             }
             pair.last = Some((t, now));

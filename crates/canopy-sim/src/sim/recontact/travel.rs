@@ -46,9 +46,13 @@ pub(crate) struct Travel {
     /// was active.
     last_body: Vec<Option<(Vec3, Mat3, f64)>>,
     last_node: Vec<Option<Vec3>>,
+    /// Buffers for the placements an update measures.
+    placements: Vec<Option<BodyPlacement>>,
+    nodes: Vec<Vec3>,
 }
 
 /// One body's placement at an accepted point, planet-fixed.
+#[derive(Clone, Debug)]
 pub(crate) struct BodyPlacement {
     /// Centre of mass, m.
     pub cm_m: Vec3,
@@ -75,6 +79,8 @@ impl Travel {
             node_step_m: vec![0.0; nodes],
             last_body: vec![None; bodies],
             last_node: vec![None; nodes],
+            placements: Vec::with_capacity(bodies),
+            nodes: Vec::with_capacity(nodes),
         }
     }
 
@@ -154,44 +160,61 @@ impl Simulation {
     pub(super) fn update_travel(&mut self) -> bool {
         let t = self.t;
         let fixed_from_inertial = self.scenario.planet.fixed_to_inertial(t).transpose();
-        let placements: Vec<Option<BodyPlacement>> = (0..self.scenario.bodies.len())
-            .map(|b| {
-                let status = &self.discrete.bodies[b];
-                if !status.active {
-                    return None;
-                }
-                let spec = &self.scenario.bodies[b];
-                let body = &self.eval.bodies[b];
-                let canopy_radius_m = match (&spec.shape, self.inflation_fraction(b, t)) {
-                    (
-                        Some(Shape::Parachute {
-                            canopy_radius_m, ..
-                        }),
-                        Some(f),
-                    ) => canopy_radius_m * f.min(1.0).sqrt(),
-                    _ => 0.0,
-                };
-                let reach_m = spec
-                    .shape
-                    .as_ref()
-                    .map_or(spec.bounding_radius_m, |s| s.reach_m(&status.cm_m));
-                Some(BodyPlacement {
-                    cm_m: fixed_from_inertial * body.position,
-                    rotation: fixed_from_inertial * body.rotation,
-                    canopy_radius_m,
-                    reach_m,
-                    structural_cm_m: status.cm_m,
-                })
+        // buffers kept between calls: this runs at every accepted point
+        let mut placements = std::mem::take(&mut self.travel.placements);
+        placements.clear();
+        placements.extend((0..self.scenario.bodies.len()).map(|b| {
+            let status = &self.discrete.bodies[b];
+            if !status.active {
+                return None;
+            }
+            let spec = &self.scenario.bodies[b];
+            let body = &self.eval.bodies[b];
+            let canopy_radius_m = self.canopy_radius_m(b, t);
+            let reach_m = spec
+                .shape
+                .as_ref()
+                .map_or(spec.bounding_radius_m, |s| s.reach_m(&status.cm_m));
+            Some(BodyPlacement {
+                cm_m: fixed_from_inertial * body.position,
+                rotation: fixed_from_inertial * body.rotation,
+                canopy_radius_m,
+                reach_m,
+                structural_cm_m: status.cm_m,
             })
-            .collect();
-        let nodes: Vec<Vec3> = self
-            .eval
-            .node_position
-            .iter()
-            .map(|p| fixed_from_inertial * p)
-            .collect();
-        self.travel
-            .update(&self.scenario, &self.discrete.owner, t, &placements, &nodes)
+        }));
+        let mut nodes = std::mem::take(&mut self.travel.nodes);
+        nodes.clear();
+        nodes.extend(
+            self.eval
+                .node_position
+                .iter()
+                .map(|p| fixed_from_inertial * p),
+        );
+        let advanced =
+            self.travel
+                .update(&self.scenario, &self.discrete.owner, t, &placements, &nodes);
+        self.travel.placements = placements;
+        self.travel.nodes = nodes;
+        advanced
+    }
+}
+
+impl Simulation {
+    /// Body `b`'s canopy disk radius at `t` (0 for any other shape, or before inflation), m.
+    fn canopy_radius_m(&self, b: usize, t: f64) -> f64 {
+        match (
+            &self.scenario.bodies[b].shape,
+            self.inflation_fraction(b, t),
+        ) {
+            (
+                Some(Shape::Parachute {
+                    canopy_radius_m, ..
+                }),
+                Some(f),
+            ) => canopy_radius_m * f.min(1.0).sqrt(),
+            _ => 0.0,
+        }
     }
 }
 
