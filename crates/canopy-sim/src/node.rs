@@ -28,6 +28,9 @@
 //! slack lines a massless node balances anywhere, and forces inside one body would cancel
 //! anyway. Placing stowed nodes by Newton at every evaluation of an entry cost a quarter of an
 //! MSL run; where it leaves them (on the edge of their slack region) is no better a convention.
+//! Since those far ends are fixed in the body, the centroid and the lines' extensions are found
+//! once per discrete change (`sim::dynamics::stowed_node`), not at every evaluation (7 % of an
+//! MSL run's instructions).
 //!
 //! The net force on the node is zero (momentum is conserved) and no fake node mass makes the
 //! system stiff; a configuration with too few taut lines to hold tension (one taut line, or

@@ -2,7 +2,7 @@
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
 use super::state::{
-    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, NodeLine, body_offset, node_slot,
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, NodeLine, StowedNode, body_offset, node_slot,
 };
 use crate::aero::AeroModel;
 use crate::control;
@@ -306,11 +306,27 @@ fn place_node(
     eval: &mut Evaluation,
     ni: usize,
 ) {
+    if let Some(stowed) = &discrete.stowed_nodes[ni] {
+        // lines stowed in one body, all slack at their far ends' centroid: a balance with no
+        // force (a massless node among slack lines sits anywhere they stay slack), and the
+        // lines' forces would be internal to that body anyway. It rides with the body.
+        let body = &eval.bodies[stowed.body];
+        let arm = body.rotation * stowed.arm_m;
+        eval.node_position[ni] = body.position + arm;
+        eval.node_velocity[ni] = body.velocity + body.omega_i.cross(&arm);
+        for &(line, extension_m) in &stowed.lines {
+            eval.stowed_lines[line] = true;
+            eval.lines[line] = LineEval {
+                present: true,
+                extension_m,
+                tension_n: 0.0,
+            };
+        }
+        return;
+    }
     let guess = node_slot(y, scenario.bodies.len(), ni);
     let mut ends = std::mem::take(&mut eval.node_ends);
     ends.clear();
-    // the one body every far end is fixed to, if there is one (lines stowed in it)
-    let mut one_body: Option<Option<usize>> = None;
     for &NodeLine {
         line,
         node_is_end_a,
@@ -322,12 +338,6 @@ fn place_node(
         let l = &scenario.lines[line];
         let far = if node_is_end_a { &l.b } else { &l.a };
         if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
-            let body = end.attached.map(|a| a.body);
-            one_body = match one_body {
-                None => Some(body),
-                Some(b) if b == body => Some(b),
-                Some(_) => Some(None),
-            };
             ends.push(LineEnd {
                 line,
                 position_m: end.position,
@@ -335,29 +345,9 @@ fn place_node(
             });
         }
     }
-    let stowed = one_body
-        .flatten()
-        .and_then(|_| slack_centroid(&scenario.lines, &ends));
     if ends.is_empty() {
         eval.node_position[ni] = guess;
         eval.node_velocity[ni] = Vec3::zeros();
-    } else if let Some(centroid) = stowed {
-        // lines stowed in one body, all slack at their far ends' centroid: a balance with no
-        // force (a massless node among slack lines sits anywhere they stay slack), and the
-        // lines' forces would be internal to that body anyway. It rides with the body.
-        eval.node_position[ni] = centroid;
-        eval.node_velocity[ni] =
-            ends.iter().map(|e| e.velocity_mps).sum::<Vec3>() / ends.len() as f64;
-        // and its lines are slack: their extensions here, no tension
-        for e in &ends {
-            eval.stowed_lines[e.line] = true;
-            eval.lines[e.line] = LineEval {
-                present: true,
-                extension_m: (e.position_m - centroid).norm()
-                    - scenario.lines[e.line].unstretched_length_m,
-                tension_n: 0.0,
-            };
-        }
     } else {
         // the node rides with its lines: start from where their far ends' mean motion
         // has carried the last placement (a function of t and y alone). Tried instead, both
@@ -383,13 +373,74 @@ fn place_node(
     eval.node_ends = ends;
 }
 
-/// The centroid of the far ends `ends`, if every line is slack there (no further from its
-/// far end than its unstretched length).
-fn slack_centroid(lines: &[crate::scenario::LineSpec], ends: &[LineEnd]) -> Option<Vec3> {
-    let centroid = ends.iter().map(|e| e.position_m).sum::<Vec3>() / ends.len() as f64;
-    ends.iter()
-        .all(|e| (e.position_m - centroid).norm() <= lines[e.line].unstretched_length_m)
-        .then_some(centroid)
+/// Node `ni` as stowed in one body ([`StowedNode`]), if its connected lines with a far end on
+/// an active body all end on one body and are all slack at the centroid of those ends.
+pub(crate) fn stowed_node(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    ni: usize,
+) -> Option<StowedNode> {
+    let mut body = None;
+    // far ends in the body's structural frame, and their lines
+    let mut ends: Vec<(usize, Vec3)> = Vec::new();
+    for &NodeLine {
+        line,
+        node_is_end_a,
+    } in &discrete.node_lines[ni]
+    {
+        if !discrete.line_connected[line] {
+            continue;
+        }
+        let l = &scenario.lines[line];
+        match if node_is_end_a { &l.b } else { &l.a } {
+            Endpoint::Node(_) => return None,
+            Endpoint::Part { part, point_m } => {
+                let Some(b) = discrete.owner[part.0].map(|b| b.0) else {
+                    continue;
+                };
+                let status = &discrete.bodies[b];
+                if !status.active {
+                    continue;
+                }
+                if body.is_some_and(|other| other != b) {
+                    return None;
+                }
+                body = Some(b);
+                let arm = if scenario.bodies[b].dof == Dof::Three {
+                    Vec3::zeros()
+                } else {
+                    point_m - status.cm_m
+                };
+                ends.push((line, arm));
+            }
+        }
+    }
+    let body = body?;
+    let (arm_m, lines) = slack_centroid(&scenario.lines, &ends)?;
+    Some(StowedNode { body, arm_m, lines })
+}
+
+/// The centroid of the far ends `ends` (each a line and its end's position), with each line's
+/// extension there, if every line is slack there (no further from its far end than its
+/// unstretched length).
+fn slack_centroid(
+    lines: &[crate::scenario::LineSpec],
+    ends: &[(usize, Vec3)],
+) -> Option<(Vec3, Vec<(usize, f64)>)> {
+    let centroid = ends.iter().map(|(_, p)| p).sum::<Vec3>() / ends.len() as f64;
+    let extensions: Vec<(usize, f64)> = ends
+        .iter()
+        .map(|(line, p)| {
+            (
+                *line,
+                (p - centroid).norm() - lines[*line].unstretched_length_m,
+            )
+        })
+        .collect();
+    extensions
+        .iter()
+        .all(|(_, e)| *e <= 0.0)
+        .then_some((centroid, extensions))
 }
 
 /// Line `li`'s tension, its direction from end a to end b, and what its ends are attached to;
@@ -623,20 +674,20 @@ mod tests {
         }
     }
 
-    fn end(line: usize, x: f64, y: f64) -> LineEnd {
-        LineEnd {
-            line,
-            position_m: Vec3::new(x, y, 0.0),
-            velocity_mps: Vec3::zeros(),
-        }
+    fn end(line: usize, x: f64, y: f64) -> (usize, Vec3) {
+        (line, Vec3::new(x, y, 0.0))
     }
 
     #[test]
     fn a_stowed_node_sits_at_its_ends_centroid_only_where_every_line_is_slack_there() {
         let lines = vec![line(2.0), line(2.0), line(1.0)];
-        // ends 1.5 m either side of the centroid and one on it: every line slack there
+        // ends 1.5 m either side of the centroid and one on it: every line slack there, by
+        // 0.5, 0.5 and 1 m
         let ends = [end(0, -1.5, 0.0), end(1, 1.5, 0.0), end(2, 0.0, 0.0)];
-        assert_eq!(slack_centroid(&lines, &ends), Some(Vec3::zeros()));
+        assert_eq!(
+            slack_centroid(&lines, &ends),
+            Some((Vec3::zeros(), vec![(0, -0.5), (1, -0.5), (2, -1.0)]))
+        );
         // a 1 m line whose end is 2 m from the centroid would be taut: Newton's job
         let ends = [end(0, -1.0, 0.0), end(1, 1.0, 0.0), end(2, 0.0, 3.0)];
         assert_eq!(slack_centroid(&lines, &ends), None);

@@ -156,6 +156,7 @@ impl Simulation {
                     if first.is_none() {
                         first = name;
                     }
+                    self.refresh_stowed_nodes();
                     self.refresh_derivative();
                     self.check_nodes()?;
                     self.refresh_live();
@@ -202,6 +203,7 @@ impl Simulation {
                         message,
                     })?;
                     // later actions see the state the earlier ones left
+                    self.refresh_stowed_nodes();
                     self.refresh_derivative();
                 }
                 self.choose_separation_altitude(e);

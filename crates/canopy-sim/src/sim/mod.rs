@@ -179,6 +179,7 @@ impl Simulation {
                 .collect(),
             node_lines,
             nodes_placed_at_s: scenario.start_time_s,
+            stowed_nodes: vec![None; scenario.nodes.len()],
         };
         // nodes start at a point on their part's body
         for (ni, nd) in scenario.nodes.iter().enumerate() {
@@ -273,6 +274,7 @@ impl Simulation {
             discrete,
             scenario,
         };
+        sim.refresh_stowed_nodes();
         sim.refresh_derivative();
         sim.check_nodes()?;
         sim.refresh_live();
@@ -455,6 +457,15 @@ impl Simulation {
                 .flat_map(|b| body_offset(b)..body_offset(b) + BODY_SLOTS),
         );
         self.refresh_pair_topology();
+    }
+
+    /// Finds the nodes stowed in one body (after every discrete change, before the next
+    /// evaluation).
+    fn refresh_stowed_nodes(&mut self) {
+        for ni in 0..self.scenario.nodes.len() {
+            self.discrete.stowed_nodes[ni] =
+                dynamics::stowed_node(&self.scenario, &self.discrete, ni);
+        }
     }
 
     /// Fails the run if the last evaluation left a node unbalanced (called at accepted points:

@@ -144,6 +144,22 @@ pub(crate) struct DiscreteState {
     /// When the node slots were last placed (the last accepted point), s: a placement starts
     /// from the slot moved on by its lines' far ends' mean velocity since then.
     pub nodes_placed_at_s: f64,
+    /// Each node stowed in one body, placed once per discrete change (`dynamics::stowed_node`).
+    pub stowed_nodes: Vec<Option<StowedNode>>,
+}
+
+/// A node whose connected lines all end on one active body, all slack at their far ends'
+/// centroid: it rides with that body, and since its far ends are fixed in the body so are the
+/// centroid and the lines' extensions.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct StowedNode {
+    /// The body.
+    pub body: usize,
+    /// The centroid's offset from the body's centre of mass, structural axes, m (zero for a
+    /// 3-DOF body, whose line ends are at its centre of mass).
+    pub arm_m: Vec3,
+    /// Each line and its extension there (slack: at most 0), m.
+    pub lines: Vec<(usize, f64)>,
 }
 
 /// Mass, centre of mass and inertia about it of a set of parts.

@@ -231,7 +231,10 @@ impl Simulation {
         let t = self.t;
         let arming = &self.scenario.observers.recontact;
         let (arming_distance_m, arming_time_s) = (arming.arming_distance_m, arming.arming_time_s);
-        let advanced = self.update_travel();
+        // the members' travel, measured at this point when a pair sleeps or falls asleep (so
+        // at every point from any pair's sleep on; in between, the first measurement after a
+        // gap adds the chord over it, which a later sleep's start already includes)
+        let mut advanced: Option<bool> = None;
         let mut pairs = std::mem::take(&mut self.recontact);
         let placed = RefCell::new(vec![None; self.scenario.bodies.len()]);
         for pair in pairs.iter_mut() {
@@ -243,6 +246,9 @@ impl Simulation {
                 // like the last one. (A second check on the members' motion relative to each
                 // other, for bodies descending together, cost more than the samples it saved:
                 // 292.7 M instructions per MSL run against 290.6 M.)
+                if advanced.is_none() {
+                    advanced = Some(self.update_travel());
+                }
                 let (now_m, step_m) = self.pair_travel(pair.body, pair.other);
                 let best = pair.closest.map_or(f64::NEG_INFINITY, |c| c.clearance_m);
                 if sleep.clearance_m - (now_m - sleep.travel_m) - step_m > best {
@@ -252,7 +258,7 @@ impl Simulation {
                 // woken: the step just taken may hold the closest approach; search it from its
                 // start, on the dense output
                 let t0 = self.solver.dense().start_s();
-                if advanced && t0 < t {
+                if advanced == Some(true) && t0 < t {
                     pair.last = self.interpolated_sample(pair, t0, t0, t).map(|s| (t0, s));
                 }
             }
@@ -368,15 +374,19 @@ impl Simulation {
                 offer(pair, t, &now);
                 // asleep only if that skips a step or more: waking costs a sample at the step's
                 // start
-                let (travel_m, step_m) = self.pair_travel(pair.body, pair.other);
-                if pair
-                    .closest
-                    .is_some_and(|c| now.clearance_m - c.clearance_m > 2.0 * step_m)
-                {
-                    pair.asleep = Some(Asleep {
-                        clearance_m: now.clearance_m,
-                        travel_m,
-                    });
+                let gap_m =
+                    now.clearance_m - pair.closest.map_or(now.clearance_m, |c| c.clearance_m);
+                if gap_m > 0.0 {
+                    if advanced.is_none() {
+                        advanced = Some(self.update_travel());
+                    }
+                    let (travel_m, step_m) = self.pair_travel(pair.body, pair.other);
+                    if gap_m > 2.0 * step_m {
+                        pair.asleep = Some(Asleep {
+                            clearance_m: now.clearance_m,
+                            travel_m,
+                        });
+                    }
                 }
             }
             pair.last = Some((t, now));
