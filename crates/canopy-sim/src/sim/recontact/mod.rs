@@ -211,6 +211,14 @@ impl Simulation {
         let (scenario, discrete) = (&self.scenario, &self.discrete);
         for pair in &mut self.recontact {
             pair.asleep = None;
+            // a discrete change moves shapes (a body's centre of mass when it sheds parts): a
+            // clearance that falls with it has not turned, so an opening pair's largest so far
+            // starts again from the next sample
+            if let Phase::Opening { .. } = pair.phase {
+                pair.phase = Phase::Opening {
+                    peak_m: f64::NEG_INFINITY,
+                };
+            }
             pair.topology = PairTopology {
                 over: pair_over(scenario, discrete, pair),
                 line_sampled: match pair.other {
@@ -267,27 +275,28 @@ impl Simulation {
                 continue;
             };
             // clear and opening: its first local maximum is behind it once it has fallen over
-            // 1 mm below its largest clearance so far, or when it was closing at the step's
+            // 1 mm below its largest clearance so far (since the last discrete change), or when it was closing at the step's
             // start and the cubic through the ends' values and rates dips over 1 mm inside the
             // step (a pass inside one step). Not on a rate's sign alone, nor on the smallest
             // fall: rates and micrometres jitter where a node's placement jumps (a line going
             // taut), and either used to arm pairs clearing at 30-50 m/s at 14-50 m instead of
             // at their closest approach a thousand metres on. (A maximum inside one step is
             // caught once the clearance has fallen 1 mm below the samples before it.)
-            if let Phase::Opening { peak_m } = pair.phase
-                && let Some((t_prev, prev)) = pair.last
-                && t > t_prev
-            {
+            if let Phase::Opening { peak_m } = pair.phase {
                 const FALL_M: f64 = 1e-3;
-                let passes = prev.separation_rate_mps < 0.0
-                    && hermite_dip(
-                        prev.clearance_m,
-                        prev.separation_rate_mps,
-                        now.clearance_m,
-                        now.separation_rate_mps,
-                        t - t_prev,
-                    ) > FALL_M;
-                if now.clearance_m < peak_m - FALL_M || passes {
+                let turned = pair.last.is_some_and(|(t_prev, prev)| {
+                    t > t_prev
+                        && (now.clearance_m < peak_m - FALL_M
+                            || prev.separation_rate_mps < 0.0
+                                && hermite_dip(
+                                    prev.clearance_m,
+                                    prev.separation_rate_mps,
+                                    now.clearance_m,
+                                    now.separation_rate_mps,
+                                    t - t_prev,
+                                ) > FALL_M)
+                });
+                if turned {
                     pair.phase = Phase::Armed;
                     offer(pair, t, &now);
                 } else {
