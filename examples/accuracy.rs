@@ -25,9 +25,9 @@ type AllErrors = BTreeMap<String, Vec<f64>>;
 
 fn tighten(mut sc: Scenario) -> Scenario {
     match &mut sc.method {
-        Method::DormandPrince { rtol, atol, .. } | Method::RosenbrockW { rtol, atol, .. } => {
-            *rtol /= 100.0;
-            *atol /= 100.0;
+        Method::DormandPrince(a) | Method::RosenbrockW(a) => {
+            a.rtol /= 100.0;
+            a.atol /= 100.0;
         }
         Method::Rk4 { step_s } => *step_s /= 100f64.powf(0.25),
     }

@@ -10,13 +10,9 @@
 
 use super::repo;
 use canopy_sim::line::TensionLaw;
-use canopy_sim::{Method, RunOutput, Scenario, Simulation};
+use canopy_sim::{Adaptive, Method, RunOutput, Scenario, Simulation};
 
-fn tutorial(
-    stiffer: f64,
-    method: impl Fn(f64, f64, f64, f64) -> Method,
-    tighten: f64,
-) -> RunOutput {
+fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> RunOutput {
     let mut sc: Scenario =
         canopy_config::load_scenario(&repo("scenarios/single-chute-descent.yaml"))
             .unwrap()
@@ -32,45 +28,22 @@ fn tutorial(
         *stiffness_n_per_m *= stiffer;
         *damping_n_s_per_m *= stiffer;
     }
-    let Method::DormandPrince {
-        rtol,
-        atol,
-        initial_step_s,
-        max_step_s,
-        ..
-    } = sc.method
-    else {
+    let Method::DormandPrince(shipped) = sc.method else {
         panic!("the tutorial ships Dormand-Prince");
     };
-    sc.method = method(rtol / tighten, atol / tighten, initial_step_s, max_step_s);
+    sc.method = method(Adaptive {
+        rtol: shipped.rtol / tighten,
+        atol: shipped.atol / tighten,
+        ..shipped
+    });
     Simulation::new(sc).unwrap().run().unwrap()
-}
-
-fn dopri(rtol: f64, atol: f64, initial_step_s: f64, max_step_s: f64) -> Method {
-    Method::DormandPrince {
-        rtol,
-        atol,
-        initial_step_s,
-        min_step_s: 1e-10,
-        max_step_s,
-    }
-}
-
-fn rosenbrock(rtol: f64, atol: f64, initial_step_s: f64, max_step_s: f64) -> Method {
-    Method::RosenbrockW {
-        rtol,
-        atol,
-        initial_step_s,
-        min_step_s: 1e-10,
-        max_step_s,
-    }
 }
 
 #[test]
 fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_stiffness() {
     for stiffer in [1.0, 10.0, 100.0] {
-        let reference = tutorial(stiffer, dopri, 100.0);
-        let out = tutorial(stiffer, rosenbrock, 1.0);
+        let reference = tutorial(stiffer, Method::DormandPrince, 100.0);
+        let out = tutorial(stiffer, Method::RosenbrockW, 1.0);
         let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
         assert_eq!(out.lines.len(), reference.lines.len());
         assert!(!out.lines.is_empty());

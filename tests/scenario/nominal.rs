@@ -160,9 +160,9 @@ fn peak_loads_hold_at_a_tolerance_100_times_tighter() {
     // a spike of ~0.1 s sampled at accepted steps, is held to 1 %.
     let (sc, out) = nominal();
     let mut tight = sc.clone();
-    if let canopy_sim::Method::DormandPrince { rtol, atol, .. } = &mut tight.method {
-        *rtol /= 100.0;
-        *atol /= 100.0;
+    if let canopy_sim::Method::DormandPrince(a) = &mut tight.method {
+        a.rtol /= 100.0;
+        a.atol /= 100.0;
     } else {
         panic!("the nominal scenario uses the adaptive integrator");
     }

@@ -59,13 +59,13 @@ pub fn state(r: [f64; 3], v: [f64; 3], w: [f64; 3]) -> BodyState {
 
 /// Adaptive Dormand-Prince settings.
 pub fn dopri(rtol: f64, atol: f64, max_step_s: f64) -> Method {
-    Method::DormandPrince {
+    Method::DormandPrince(Adaptive {
         rtol,
         atol,
         initial_step_s: 1e-3,
         min_step_s: 1e-12,
         max_step_s,
-    }
+    })
 }
 
 /// Constant axial-force-only rigid aerodynamics (a ballistic body).

@@ -31,13 +31,13 @@ impl OdeSystem for Oscillator {
 }
 
 fn dopri_fixed_error(h: f64) -> f64 {
-    let m = Method::DormandPrince {
+    let m = Method::DormandPrince(Adaptive {
         rtol: 1.0,
         atol: 1.0,
         initial_step_s: h,
         min_step_s: h,
         max_step_s: h,
-    };
+    });
     let mut s = Solver::new(m, 2);
     let (mut t, mut y, mut f) = (0.0, vec![1.0, 0.0], vec![0.0, -1.0]);
     let (mut y1, mut f1) = (vec![0.0; 2], vec![0.0; 2]);

@@ -38,7 +38,7 @@ pub mod sim;
 pub mod table;
 
 pub use control::{ControllerSpec, TerminalDescentSpec};
-pub use integrator::{AbsoluteTolerances, Method};
+pub use integrator::{AbsoluteTolerances, Adaptive, Method};
 pub use math::{Mat3, Quat, Vec3};
 pub use output::*;
 pub use scenario::*;

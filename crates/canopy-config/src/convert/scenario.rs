@@ -364,35 +364,18 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
                         rate_radps: or_atol(a.atol_rate_radps),
                     });
                 }
-                let Method::DormandPrince {
-                    initial_step_s: h0,
-                    min_step_s: hmin,
-                    max_step_s: hmax,
-                    ..
-                } = Method::default()
-                else {
-                    unreachable!()
+                let default = Adaptive::default();
+                let settings = Adaptive {
+                    rtol: a.rtol,
+                    atol: a.atol,
+                    initial_step_s: a.initial_step_s.unwrap_or(default.initial_step_s),
+                    min_step_s: a.min_step_s.unwrap_or(default.min_step_s),
+                    max_step_s: a.max_step_s.unwrap_or(default.max_step_s),
                 };
-                let (rtol, atol) = (a.rtol, a.atol);
-                let initial_step_s = a.initial_step_s.unwrap_or(h0);
-                let min_step_s = a.min_step_s.unwrap_or(hmin);
-                let max_step_s = a.max_step_s.unwrap_or(hmax);
                 if matches!(m, RawIntegrator::Ros34pw2(_)) {
-                    Method::RosenbrockW {
-                        rtol,
-                        atol,
-                        initial_step_s,
-                        min_step_s,
-                        max_step_s,
-                    }
+                    Method::RosenbrockW(settings)
                 } else {
-                    Method::DormandPrince {
-                        rtol,
-                        atol,
-                        initial_step_s,
-                        min_step_s,
-                        max_step_s,
-                    }
+                    Method::DormandPrince(settings)
                 }
             }
             RawIntegrator::Rk4 { step_s } => Method::Rk4 { step_s: *step_s },

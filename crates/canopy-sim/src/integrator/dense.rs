@@ -133,7 +133,7 @@ impl DenseStep {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Method, OdeSystem, Solver};
+    use super::super::{Adaptive, Method, OdeSystem, Solver};
 
     /// `y' = A y` with a rotation and a decay: exact solution known.
     struct Spiral;
@@ -180,12 +180,14 @@ mod tests {
 
     #[test]
     fn dormand_prince_dense_output_is_fourth_order() {
-        let fixed = |h| Method::DormandPrince {
-            rtol: 1.0,
-            atol: 1.0,
-            initial_step_s: h,
-            min_step_s: 1e-12,
-            max_step_s: h,
+        let fixed = |h| {
+            Method::DormandPrince(Adaptive {
+                rtol: 1.0,
+                atol: 1.0,
+                initial_step_s: h,
+                min_step_s: 1e-12,
+                max_step_s: h,
+            })
         };
         let (e1, _) = worst_error(fixed(0.25), 0.25);
         let (e2, _) = worst_error(fixed(0.125), 0.125);

@@ -8,36 +8,41 @@
 //! The caller owns time, state and the derivative at the start of each step, so events can be
 //! located inside an accepted step on its continuous extension ([`DenseStep`], `dense`).
 
+/// Tolerances and step limits of an error-controlled method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// Relative tolerance (velocities, attitudes, rates).
+    pub rtol: f64,
+    /// Absolute tolerance, in SI units of each state component.
+    pub atol: f64,
+    /// First step, s.
+    pub initial_step_s: f64,
+    /// Smallest step before the run fails, s.
+    pub min_step_s: f64,
+    /// Largest step, s.
+    pub max_step_s: f64,
+}
+
+impl Default for Adaptive {
+    fn default() -> Self {
+        Adaptive {
+            rtol: 1e-8,
+            atol: 1e-6,
+            initial_step_s: 1e-3,
+            min_step_s: 1e-10,
+            max_step_s: 1.0,
+        }
+    }
+}
+
 /// Integration method.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Method {
     /// Dormand-Prince 5(4) with error control.
-    DormandPrince {
-        /// Relative tolerance (velocities, attitudes, rates).
-        rtol: f64,
-        /// Absolute tolerance, in SI units of each state component.
-        atol: f64,
-        /// First step, s.
-        initial_step_s: f64,
-        /// Smallest step before the run fails, s.
-        min_step_s: f64,
-        /// Largest step, s.
-        max_step_s: f64,
-    },
+    DormandPrince(Adaptive),
     /// ROS34PW2 Rosenbrock-W 3(2) with error control (L-stable: its step is not held to the
-    /// lines' stiff modes); the fields mean what they mean for Dormand-Prince.
-    RosenbrockW {
-        /// Relative tolerance (velocities, attitudes, rates).
-        rtol: f64,
-        /// Absolute tolerance, in SI units of each state component.
-        atol: f64,
-        /// First step, s.
-        initial_step_s: f64,
-        /// Smallest step before the run fails, s.
-        min_step_s: f64,
-        /// Largest step, s.
-        max_step_s: f64,
-    },
+    /// lines' stiff modes).
+    RosenbrockW(Adaptive),
     /// Classical fourth-order Runge-Kutta at a fixed step.
     Rk4 {
         /// Step, s.
@@ -47,12 +52,24 @@ pub enum Method {
 
 impl Default for Method {
     fn default() -> Self {
-        Method::DormandPrince {
-            rtol: 1e-8,
-            atol: 1e-6,
-            initial_step_s: 1e-3,
-            min_step_s: 1e-10,
-            max_step_s: 1.0,
+        Method::DormandPrince(Adaptive::default())
+    }
+}
+
+impl Method {
+    /// The tolerances and step limits of an error-controlled method (none for a fixed step).
+    pub fn adaptive(&self) -> Option<&Adaptive> {
+        match self {
+            Method::DormandPrince(a) | Method::RosenbrockW(a) => Some(a),
+            Method::Rk4 { .. } => None,
+        }
+    }
+
+    /// The same, to change.
+    pub fn adaptive_mut(&mut self) -> Option<&mut Adaptive> {
+        match self {
+            Method::DormandPrince(a) | Method::RosenbrockW(a) => Some(a),
+            Method::Rk4 { .. } => None,
         }
     }
 }
@@ -197,18 +214,7 @@ impl Solver {
     /// A solver for `n` components with uniform tolerances taken from `method`.
     pub fn new(method: Method, n: usize) -> Self {
         let (atol, rtol, h) = match method {
-            Method::DormandPrince {
-                rtol,
-                atol,
-                initial_step_s,
-                ..
-            }
-            | Method::RosenbrockW {
-                rtol,
-                atol,
-                initial_step_s,
-                ..
-            } => (atol, rtol, initial_step_s),
+            Method::DormandPrince(a) | Method::RosenbrockW(a) => (a.atol, a.rtol, a.initial_step_s),
             Method::Rk4 { step_s } => (0.0, 0.0, step_s),
         };
         Solver {
@@ -263,8 +269,7 @@ impl Solver {
     pub fn reset_step(&mut self) {
         self.jacobian.invalidate();
         self.h_next = match self.method {
-            Method::DormandPrince { initial_step_s, .. }
-            | Method::RosenbrockW { initial_step_s, .. } => initial_step_s,
+            Method::DormandPrince(a) | Method::RosenbrockW(a) => a.initial_step_s,
             Method::Rk4 { step_s } => step_s,
         };
     }
@@ -296,17 +301,17 @@ impl Solver {
                 }
                 Ok(h)
             }
-            Method::DormandPrince {
+            Method::DormandPrince(Adaptive {
                 min_step_s,
                 max_step_s,
                 ..
-            }
-            | Method::RosenbrockW {
+            })
+            | Method::RosenbrockW(Adaptive {
                 min_step_s,
                 max_step_s,
                 ..
-            } => {
-                let implicit = matches!(self.method, Method::RosenbrockW { .. });
+            }) => {
+                let implicit = matches!(self.method, Method::RosenbrockW(_));
                 // the error estimate's order plus one: 5 for DOPRI5's 4th-order one, 3 for
                 // ROS34PW2's 2nd-order one
                 let exponent = if implicit { 1.0 / 3.0 } else { 0.2 };
@@ -559,13 +564,13 @@ mod tests {
 
     /// Steps taken to integrate the decay over 10 s with `n` components, the norm over `live`.
     fn steps_to_ten(n: usize, live: Option<Vec<usize>>) -> usize {
-        let m = Method::DormandPrince {
+        let m = Method::DormandPrince(Adaptive {
             rtol: 1e-6,
             atol: 1e-9,
             initial_step_s: 0.01,
             min_step_s: 1e-12,
             max_step_s: 10.0,
-        };
+        });
         let mut s = Solver::new(m, n);
         if let Some(l) = live {
             s.set_live(l);
@@ -595,13 +600,13 @@ mod tests {
 
     #[test]
     fn an_accepted_step_is_accurate_and_its_dense_output_ends_on_it() {
-        let m = Method::DormandPrince {
+        let m = Method::DormandPrince(Adaptive {
             rtol: 1e-9,
             atol: 1e-12,
             initial_step_s: 0.1,
             min_step_s: 1e-12,
             max_step_s: 1.0,
-        };
+        });
         let mut s = Solver::new(m, 1);
         let (y, f0) = ([1.0], [-1.0]);
         let (mut y1, mut f1) = ([0.0], [0.0]);

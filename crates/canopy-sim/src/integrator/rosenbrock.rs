@@ -287,7 +287,7 @@ impl Solver {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{Method, OdeSystem, Solver};
+    use super::super::{Adaptive, Method, OdeSystem, Solver};
     use super::*;
     use nalgebra::{Matrix4, RowVector4};
 
@@ -372,23 +372,17 @@ mod tests {
     }
 
     fn adaptive(rtol: f64, implicit: bool) -> Method {
-        let (atol, initial_step_s, min_step_s, max_step_s) = (rtol, 1e-4, 1e-12, 1.0);
+        let settings = Adaptive {
+            rtol,
+            atol: rtol,
+            initial_step_s: 1e-4,
+            min_step_s: 1e-12,
+            max_step_s: 1.0,
+        };
         if implicit {
-            Method::RosenbrockW {
-                rtol,
-                atol,
-                initial_step_s,
-                min_step_s,
-                max_step_s,
-            }
+            Method::RosenbrockW(settings)
         } else {
-            Method::DormandPrince {
-                rtol,
-                atol,
-                initial_step_s,
-                min_step_s,
-                max_step_s,
-            }
+            Method::DormandPrince(settings)
         }
     }
 
@@ -441,13 +435,13 @@ mod tests {
 
     /// Error at t = 2 of fixed steps of `h` (tolerances too loose to reject any).
     fn spiral_error(h: f64) -> f64 {
-        let m = Method::RosenbrockW {
+        let m = Method::RosenbrockW(Adaptive {
             rtol: 1.0,
             atol: 1.0,
             initial_step_s: h,
             min_step_s: 1e-12,
             max_step_s: h,
-        };
+        });
         let mut s = Solver::new(m, 2);
         let (mut t, mut y, mut f) = (0.0, [1.0, 0.0], [0.0; 2]);
         Spiral.rhs(t, &y, &mut f);
@@ -504,21 +498,21 @@ mod tests {
     fn third_order_holds_with_a_jacobian_kept_over_many_steps() {
         // the Jacobian is refreshed every 20 accepted steps only: a Rosenbrock method that
         // needed the exact one would fall to first or second order here
-        let (exact, _) = pendulum(Method::DormandPrince {
+        let (exact, _) = pendulum(Method::DormandPrince(Adaptive {
             rtol: 1e-13,
             atol: 1e-13,
             initial_step_s: 1e-3,
             min_step_s: 1e-12,
             max_step_s: 0.01,
-        });
+        }));
         let error = |h: f64| {
-            let (y, stats) = pendulum(Method::RosenbrockW {
+            let (y, stats) = pendulum(Method::RosenbrockW(Adaptive {
                 rtol: 1.0,
                 atol: 1.0,
                 initial_step_s: h,
                 min_step_s: 1e-12,
                 max_step_s: h,
-            });
+            }));
             // one Jacobian per 20 accepted steps (none rejected at this loose tolerance)
             assert_eq!(stats.rejected, 0);
             assert_eq!(stats.jacobians, stats.accepted.div_ceil(20), "{stats:?}");

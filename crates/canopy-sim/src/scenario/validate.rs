@@ -2,6 +2,7 @@
 //! unique, and the event structure can run. Errors name the offending field by path.
 
 use super::*;
+use crate::integrator::Adaptive;
 use crate::math::is_positive_definite;
 
 fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
@@ -550,20 +551,20 @@ impl Scenario {
             }
         }
         match self.method {
-            Method::DormandPrince {
+            Method::DormandPrince(Adaptive {
                 rtol,
                 atol,
                 initial_step_s,
                 min_step_s,
                 max_step_s,
-            }
-            | Method::RosenbrockW {
+            })
+            | Method::RosenbrockW(Adaptive {
                 rtol,
                 atol,
                 initial_step_s,
                 min_step_s,
                 max_step_s,
-            } => {
+            }) => {
                 positive("integrator.rtol".into(), rtol)?;
                 positive("integrator.atol".into(), atol)?;
                 if let Some(k) = &self.atol_by_kind {

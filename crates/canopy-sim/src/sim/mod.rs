@@ -26,7 +26,9 @@ pub use error::SimError;
 pub use guidance::{build_reference, record_reference};
 pub use recontact::recontact_pairs;
 
-use crate::integrator::{AbsoluteTolerances, DenseStep, Method, Solver, SolverStats, StepFailure};
+use crate::integrator::{
+    AbsoluteTolerances, Adaptive, DenseStep, Method, Solver, SolverStats, StepFailure,
+};
 use crate::math::{Mat3, Quat, Vec3, set_vec3, vec3_at};
 use crate::output::{BodyHistory, LineHistory};
 use crate::output::{DeployConditions, EndReason, EventRecord, History, RunOutput, Touchdown};
@@ -196,9 +198,7 @@ impl Simulation {
             set_node_slot(&mut y, body_count, ni, &p);
         }
         let mut solver = Solver::new(scenario.method, n);
-        if let Method::DormandPrince { rtol, atol, .. } | Method::RosenbrockW { rtol, atol, .. } =
-            scenario.method
-        {
+        if let Some(&Adaptive { rtol, atol, .. }) = scenario.method.adaptive() {
             let kinds = scenario
                 .atol_by_kind
                 .unwrap_or(AbsoluteTolerances::uniform(atol));
@@ -560,8 +560,7 @@ impl Simulation {
                 time_s: t_s,
                 step_s: h_s,
                 floor_s: match self.scenario.method {
-                    Method::DormandPrince { min_step_s, .. }
-                    | Method::RosenbrockW { min_step_s, .. } => min_step_s,
+                    Method::DormandPrince(a) | Method::RosenbrockW(a) => a.min_step_s,
                     Method::Rk4 { step_s } => step_s,
                 },
                 what: self.describe_component(worst),
