@@ -2,7 +2,7 @@
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
 use super::state::{
-    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, NodeLine, StowedNode, body_offset, node_slot,
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, StowedNode, body_offset, node_slot,
 };
 use crate::aero::AeroModel;
 use crate::control;
@@ -327,16 +327,7 @@ fn place_node(
     let guess = node_slot(y, scenario.bodies.len(), ni);
     let mut ends = std::mem::take(&mut eval.node_ends);
     ends.clear();
-    for &NodeLine {
-        line,
-        node_is_end_a,
-    } in &discrete.node_lines[ni]
-    {
-        if !discrete.line_connected[line] {
-            continue;
-        }
-        let l = &scenario.lines[line];
-        let far = if node_is_end_a { &l.b } else { &l.a };
+    for (line, far) in far_ends(scenario, discrete, ni) {
         if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
             ends.push(LineEnd {
                 line,
@@ -373,6 +364,21 @@ fn place_node(
     eval.node_ends = ends;
 }
 
+/// The connected lines at node `ni`, each with its far end (the one not at the node).
+fn far_ends<'a>(
+    scenario: &'a Scenario,
+    discrete: &'a DiscreteState,
+    ni: usize,
+) -> impl Iterator<Item = (usize, &'a Endpoint)> + 'a {
+    discrete.node_lines[ni]
+        .iter()
+        .filter(|nl| discrete.line_connected[nl.line])
+        .map(|nl| {
+            let l = &scenario.lines[nl.line];
+            (nl.line, if nl.node_is_end_a { &l.b } else { &l.a })
+        })
+}
+
 /// Node `ni` as stowed in one body ([`StowedNode`]), if its connected lines with a far end on
 /// an active body all end on one body and are all slack at the centroid of those ends.
 pub(crate) fn stowed_node(
@@ -383,16 +389,8 @@ pub(crate) fn stowed_node(
     let mut body = None;
     // far ends in the body's structural frame, and their lines
     let mut ends: Vec<(usize, Vec3)> = Vec::new();
-    for &NodeLine {
-        line,
-        node_is_end_a,
-    } in &discrete.node_lines[ni]
-    {
-        if !discrete.line_connected[line] {
-            continue;
-        }
-        let l = &scenario.lines[line];
-        match if node_is_end_a { &l.b } else { &l.a } {
+    for (line, far) in far_ends(scenario, discrete, ni) {
+        match far {
             Endpoint::Node(_) => return None,
             Endpoint::Part { part, point_m } => {
                 let Some(b) = discrete.owner[part.0].map(|b| b.0) else {
