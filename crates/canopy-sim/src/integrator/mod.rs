@@ -64,14 +64,6 @@ impl Method {
             Method::Rk4 { .. } => None,
         }
     }
-
-    /// The same, to change.
-    pub fn adaptive_mut(&mut self) -> Option<&mut Adaptive> {
-        match self {
-            Method::DormandPrince(a) | Method::RosenbrockW(a) => Some(a),
-            Method::Rk4 { .. } => None,
-        }
-    }
 }
 
 mod dense;

@@ -11,17 +11,19 @@
 //! is separating; it separates cleanly only while the distance between the shapes' cores grows
 //! at every accepted point, and for at most the arming time:
 //! - reaching the arming distance arms the pair as clean; from the first local maximum of its
-//!   clearance on (once it has fallen 1 mm below the largest it reached), every closest
-//!   approach counts;
+//!   clearance on, every closest approach counts. The maximum is behind it once the clearance
+//!   has fallen 1 mm below the largest since the last discrete change, or once a step that
+//!   began closing holds a dip of over 1 mm (the cubic through its ends' values and rates);
 //! - cores that stop moving apart (a body flying through another, a line across a body), or
 //!   the arming time running out, arm the pair at once, and the clearance counts from that
 //!   moment, negative if the shapes still overlap.
 //!
 //! Cost: an armed pair whose clearance is above its closest approach so far sleeps until its
 //! members have travelled far enough, together, to have closed that gap less one step's travel
-//! ([`super::travel`]); so far-apart bodies cost almost nothing, and no pass is slept through
-//! however hard the members accelerate. A woken pair's last step is searched from the step's
-//! start, and every discrete change wakes every pair.
+//! ([`travel`]); so far-apart bodies cost almost nothing. The travel is exact at accepted
+//! points, however hard the members accelerate; inside a step the margin of one more step's
+//! travel covers motion that strays from its chords by less than that. A woken pair's last
+//! step is searched from the step's start, and every discrete change wakes every pair.
 //!
 //! Located: between two accepted points the clearance is a function of the interpolated state
 //! (the integrator's dense output; node positions linear between their placements), searched
@@ -210,7 +212,11 @@ impl Simulation {
     pub(in crate::sim) fn refresh_pair_topology(&mut self) {
         let (scenario, discrete) = (&self.scenario, &self.discrete);
         for pair in &mut self.recontact {
-            pair.asleep = None;
+            // woken: its last sample is from before it slept, and the step it would search
+            // from there was taken on the discrete state before this change
+            if pair.asleep.take().is_some() {
+                pair.last = None;
+            }
             // a discrete change moves shapes (a body's centre of mass when it sheds parts): a
             // clearance that falls with it has not turned, so an opening pair's largest so far
             // starts again from the next sample
@@ -275,19 +281,26 @@ impl Simulation {
                 continue;
             };
             // clear and opening: its first local maximum is behind it once it has fallen over
-            // 1 mm below its largest clearance so far (since the last discrete change), or when it was closing at the step's
-            // start and the cubic through the ends' values and rates dips over 1 mm inside the
-            // step (a pass inside one step). Not on a rate's sign alone, nor on the smallest
-            // fall: rates and micrometres jitter where a node's placement jumps (a line going
-            // taut), and either used to arm pairs clearing at 30-50 m/s at 14-50 m instead of
-            // at their closest approach a thousand metres on. (A maximum inside one step is
-            // caught once the clearance has fallen 1 mm below the samples before it.)
+            // 1 mm below its largest clearance since the last discrete change, or when it was
+            // closing at the step's start and the cubic through the ends' values and rates
+            // dips over 1 mm inside the step (a pass inside one step). Not on a rate's sign
+            // alone, nor on the smallest fall: rates and micrometres jitter where a node's
+            // placement jumps (a line going taut), and either used to arm pairs clearing at
+            // 30-50 m/s at 14-50 m instead of at their closest approach a thousand metres on.
+            // (A maximum inside one step is caught once the clearance has fallen 1 mm below
+            // the samples before it.)
             if let Phase::Opening { peak_m } = pair.phase {
                 const FALL_M: f64 = 1e-3;
+                // a step starting at an event starts on rates taken at one instant, where a
+                // node's velocity is its damped balance's, not its chord's: values only then
+                let after_event = pair
+                    .last
+                    .is_some_and(|(t_prev, _)| t_prev == self.last_event_s);
                 let turned = pair.last.is_some_and(|(t_prev, prev)| {
                     t > t_prev
                         && (now.clearance_m < peak_m - FALL_M
-                            || prev.separation_rate_mps < 0.0
+                            || !after_event
+                                && prev.separation_rate_mps < 0.0
                                 && hermite_dip(
                                     prev.clearance_m,
                                     prev.separation_rate_mps,
@@ -329,7 +342,11 @@ impl Simulation {
                     prev.separation_rate_mps.min(0.0),
                     now.separation_rate_mps.max(0.0),
                 );
-                let turns = prev.separation_rate_mps <= 0.0 && now.separation_rate_mps >= 0.0;
+                // (a step starting at an event starts on a rate taken at one instant, a node's
+                // damped-balance velocity: searched whenever the reach allows)
+                let after_event = t_prev == self.last_event_s;
+                let turns = after_event
+                    || prev.separation_rate_mps <= 0.0 && now.separation_rate_mps >= 0.0;
                 let worth = || {
                     let dip =
                         (r0 * r0 * (t - t_prev) / (2.0 * (r1 - r0)).max(1e-12)).max(hermite_dip(
@@ -343,7 +360,7 @@ impl Simulation {
                 };
                 if turns
                     && prev.clearance_m.min(now.clearance_m) - reach < best
-                    && worth()
+                    && (after_event || worth())
                     && let Some((tc, s)) = self.locate_closest(pair, t_prev, t)
                 {
                     offer(pair, tc, &s);

@@ -85,9 +85,9 @@ impl Travel {
     }
 
     /// Adds the motion from the last update to time `t`: `owner` is the body each part is in,
-    /// `bodies[b]` body `b`'s placement (none: not active), `nodes[n]` node `n`'s planet-fixed position. Returns whether time
-    /// advanced (a second update at one instant, after an event's actions, adds only the jumps
-    /// those made).
+    /// `bodies[b]` body `b`'s placement (none: not active), `nodes[n]` node `n`'s planet-fixed
+    /// position. Returns whether time advanced since the last update (a second update at one
+    /// instant, after an event's actions, adds only the jumps those made).
     pub(crate) fn update(
         &mut self,
         scenario: &Scenario,
@@ -222,8 +222,10 @@ impl Simulation {
 mod tests {
     use super::*;
     use crate::atmosphere::{Atmosphere, AtmosphereModel};
+    use crate::line::TensionLaw;
     use crate::math::Quat;
     use crate::planet::Planet;
+    use crate::scenario::{LineSpec, NodeId, PartId};
 
     fn placement(cm_m: Vec3, turn_rad: f64, canopy_radius_m: f64) -> Option<BodyPlacement> {
         Some(BodyPlacement {
@@ -241,16 +243,34 @@ mod tests {
             density_kgpm3: 0.0,
             speed_of_sound_mps: 300.0,
         });
-        let sc = Scenario::new("travel", Planet::flat(0.0), air);
-        let mut travel = Travel::new(2, 0, 1);
+        let mut sc = Scenario::new("travel", Planet::flat(0.0), air);
+        // a line from the node to a point 3 m from body 0's centre of mass (part 0 is in it)
+        sc.add_line(LineSpec {
+            name: "tether".into(),
+            a: Endpoint::Node(NodeId(0)),
+            b: Endpoint::Part {
+                part: PartId(0),
+                point_m: Vec3::new(0.0, 0.0, 3.0),
+            },
+            unstretched_length_m: 10.0,
+            law: TensionLaw::Linear {
+                stiffness_n_per_m: 1e3,
+                damping_n_s_per_m: 0.0,
+            },
+            connected: true,
+        });
+        let owner = [Some(BodyId(0))];
+        let mut travel = Travel::new(2, 1, 1);
         let start = [placement(Vec3::zeros(), 0.1, 1.0), None];
-        assert!(travel.update(&sc, &[], 0.0, &start, &[Vec3::zeros()]));
+        assert!(travel.update(&sc, &owner, 0.0, &start, &[Vec3::zeros()]));
+        assert_eq!(travel.line_m(0), 0.0);
         assert_eq!(travel.body_m(0), 0.0, "nothing to measure from yet");
         // 4 m along x, a further 0.5 rad about the same axis, the canopy 1 m to 1.5 m
         let moved = [placement(Vec3::new(4.0, 0.0, 0.0), 0.6, 1.5), None];
-        assert!(travel.update(&sc, &[], 1.0, &moved, &[Vec3::new(0.0, 2.0, 0.0)]));
+        assert!(travel.update(&sc, &owner, 1.0, &moved, &[Vec3::new(0.0, 2.0, 0.0)]));
         // a point 3 m out turning 0.5 rad moves by the chord 2 * 3 * sin(0.25)
-        let expected = 4.0 + 2.0 * 3.0 * 0.25f64.sin() + 0.5;
+        let chord = 2.0 * 3.0 * 0.25f64.sin();
+        let expected = 4.0 + chord + 0.5;
         assert!(
             (travel.body_m(0) - expected).abs() < 1e-12,
             "{}",
@@ -258,9 +278,19 @@ mod tests {
         );
         assert!((travel.body_step_m(0) - expected).abs() < 1e-12);
         assert_eq!(travel.body_m(1), 0.0, "an inactive body does not travel");
+        // the line: its node end moved 2 m; its body end 4 m with the centre of mass and the
+        // chord of its 3 m arm's turn (no canopy growth: that is the body's shape, not the line)
+        let line = 2.0 + 4.0 + chord;
+        assert!(
+            (travel.line_m(0) - line).abs() < 1e-12,
+            "{}",
+            travel.line_m(0)
+        );
+        assert!((travel.line_step_m(0) - line).abs() < 1e-12);
         // a second update at the same instant adds nothing and says time did not advance
-        assert!(!travel.update(&sc, &[], 1.0, &moved, &[Vec3::new(0.0, 2.0, 0.0)]));
+        assert!(!travel.update(&sc, &owner, 1.0, &moved, &[Vec3::new(0.0, 2.0, 0.0)]));
         assert!((travel.body_m(0) - expected).abs() < 1e-12);
         assert_eq!(travel.body_step_m(0), 0.0);
+        assert!((travel.line_m(0) - line).abs() < 1e-12);
     }
 }
