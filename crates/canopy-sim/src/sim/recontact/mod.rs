@@ -43,7 +43,7 @@ use super::line_topology::{joined_by_line, line_attached_to, line_deployed, tied
 use super::state::DiscreteState;
 use crate::math::hermite_dip;
 use crate::output::{Clearance, ClearanceKind};
-use crate::scenario::Scenario;
+use crate::scenario::{Endpoint, Scenario};
 use sample::Sample;
 use std::cell::RefCell;
 
@@ -197,6 +197,17 @@ pub fn recontact_pairs(scenario: &Scenario) -> Vec<(String, String, ClearanceKin
 }
 
 impl Simulation {
+    /// Whether a pair's other member is a line with an end on a node.
+    fn on_a_node(&self, other: Other) -> bool {
+        match other {
+            Other::Body(_) => false,
+            Other::Line(l) => {
+                let line = &self.scenario.lines[l];
+                matches!(line.a, Endpoint::Node(_)) || matches!(line.b, Endpoint::Node(_))
+            }
+        }
+    }
+
     /// A pair's members' summed travel, and its last increment, m.
     fn pair_travel(&self, body: usize, other: Other) -> (f64, f64) {
         let tr = &self.travel;
@@ -280,6 +291,18 @@ impl Simulation {
             let Some(now) = self.current_sample(pair, &placed) else {
                 continue;
             };
+            // a step that starts at an event starts, for a line hung on a node, on a sample
+            // taken at one instant, whose node velocity is the damped balance's: its start is
+            // sampled again on the step's interpolant, where the node moves at its chord's
+            if let Some((t_prev, _)) = pair.last
+                && t_prev == self.last_event_s
+                && t > t_prev
+                && self.solver.dense().start_s() == t_prev
+                && self.on_a_node(pair.other)
+                && let Some(start) = self.interpolated_sample(pair, t_prev, t_prev, t)
+            {
+                pair.last = Some((t_prev, start));
+            }
             // clear and opening: its first local maximum is behind it once it has fallen over
             // 1 mm below its largest clearance since the last discrete change, or when it was
             // closing at the step's start and the cubic through the ends' values and rates
@@ -291,16 +314,10 @@ impl Simulation {
             // the samples before it.)
             if let Phase::Opening { peak_m } = pair.phase {
                 const FALL_M: f64 = 1e-3;
-                // a step starting at an event starts on rates taken at one instant, where a
-                // node's velocity is its damped balance's, not its chord's: values only then
-                let after_event = pair
-                    .last
-                    .is_some_and(|(t_prev, _)| t_prev == self.last_event_s);
                 let turned = pair.last.is_some_and(|(t_prev, prev)| {
                     t > t_prev
                         && (now.clearance_m < peak_m - FALL_M
-                            || !after_event
-                                && prev.separation_rate_mps < 0.0
+                            || prev.separation_rate_mps < 0.0
                                 && hermite_dip(
                                     prev.clearance_m,
                                     prev.separation_rate_mps,
@@ -342,11 +359,7 @@ impl Simulation {
                     prev.separation_rate_mps.min(0.0),
                     now.separation_rate_mps.max(0.0),
                 );
-                // (a step starting at an event starts on a rate taken at one instant, a node's
-                // damped-balance velocity: searched whenever the reach allows)
-                let after_event = t_prev == self.last_event_s;
-                let turns = after_event
-                    || prev.separation_rate_mps <= 0.0 && now.separation_rate_mps >= 0.0;
+                let turns = prev.separation_rate_mps <= 0.0 && now.separation_rate_mps >= 0.0;
                 let worth = || {
                     let dip =
                         (r0 * r0 * (t - t_prev) / (2.0 * (r1 - r0)).max(1e-12)).max(hermite_dip(
@@ -360,7 +373,7 @@ impl Simulation {
                 };
                 if turns
                     && prev.clearance_m.min(now.clearance_m) - reach < best
-                    && (after_event || worth())
+                    && worth()
                     && let Some((tc, s)) = self.locate_closest(pair, t_prev, t)
                 {
                     offer(pair, tc, &s);
