@@ -424,6 +424,19 @@ mod tests {
         }
     }
 
+    /// The state of `sys` at `t_end`, from `y0` at t = 0, stepped by `s`.
+    fn integrate<S: OdeSystem>(sys: &mut S, s: &mut Solver, y0: [f64; 2], t_end: f64) -> [f64; 2] {
+        let (mut t, mut y, mut f) = (0.0, y0, [0.0; 2]);
+        sys.rhs(t, &y, &mut f);
+        let (mut y1, mut f1) = ([0.0; 2], [0.0; 2]);
+        while t < t_end - 1e-12 {
+            t += s.step(sys, t, &y, &f, t_end, &mut y1, &mut f1).unwrap();
+            y = y1;
+            f = f1;
+        }
+        y
+    }
+
     /// `y' = A y`, a decaying rotation: the exact solution is known.
     struct Spiral;
     impl OdeSystem for Spiral {
@@ -443,16 +456,7 @@ mod tests {
             max_step_s: h,
         });
         let mut s = Solver::new(m, 2);
-        let (mut t, mut y, mut f) = (0.0, [1.0, 0.0], [0.0; 2]);
-        Spiral.rhs(t, &y, &mut f);
-        let (mut y1, mut f1) = ([0.0; 2], [0.0; 2]);
-        while t < 2.0 - 1e-12 {
-            t += s
-                .step(&mut Spiral, t, &y, &f, 2.0, &mut y1, &mut f1)
-                .unwrap();
-            y = y1;
-            f = f1;
-        }
+        let y = integrate(&mut Spiral, &mut s, [1.0, 0.0], 2.0);
         assert_eq!(s.stats.rejected, 0);
         let e = (-0.2f64).exp();
         (y[0] - e * 2f64.cos())
@@ -481,16 +485,7 @@ mod tests {
     /// The pendulum at t = 4 from θ = 1 rad at rest, steps of `h` under `m`.
     fn pendulum(m: Method) -> ([f64; 2], super::super::SolverStats) {
         let mut s = Solver::new(m, 2);
-        let (mut t, mut y, mut f) = (0.0, [1.0, 0.0], [0.0; 2]);
-        Pendulum.rhs(t, &y, &mut f);
-        let (mut y1, mut f1) = ([0.0; 2], [0.0; 2]);
-        while t < 4.0 - 1e-12 {
-            t += s
-                .step(&mut Pendulum, t, &y, &f, 4.0, &mut y1, &mut f1)
-                .unwrap();
-            y = y1;
-            f = f1;
-        }
+        let y = integrate(&mut Pendulum, &mut s, [1.0, 0.0], 4.0);
         (y, s.stats)
     }
 
