@@ -67,9 +67,11 @@ impl Method {
 }
 
 mod dense;
+mod jacobian;
 mod rosenbrock;
 
 pub use dense::DenseStep;
+pub use jacobian::KinematicBlock;
 
 /// A first-order system `y' = f(t, y)`.
 pub trait OdeSystem {
@@ -197,7 +199,9 @@ pub struct Solver {
     h_next: f64,
     dense: DenseStep,
     /// The Rosenbrock-W method's Jacobian and `W` factors (empty for the explicit methods).
-    jacobian: rosenbrock::Jacobian,
+    jacobian: jacobian::Jacobian,
+    /// The state's kinematic blocks, eliminated from the Rosenbrock-W solve.
+    kinematics: Vec<KinematicBlock>,
     /// Work counters.
     pub stats: SolverStats,
 }
@@ -219,7 +223,8 @@ impl Solver {
             live_count: n,
             h_next: h,
             dense: DenseStep::new(n),
-            jacobian: rosenbrock::Jacobian::default(),
+            jacobian: jacobian::Jacobian::default(),
+            kinematics: Vec::new(),
             stats: SolverStats::default(),
         }
     }
@@ -238,6 +243,15 @@ impl Solver {
                 _ => self.live_runs.push((i, i + 1)),
             }
         }
+    }
+
+    /// Declares the state's kinematic blocks (rows whose derivative depends only on themselves
+    /// and a driver, [`KinematicBlock`]): the Rosenbrock-W solve eliminates them before its
+    /// dense factorisation. The explicit methods do not use them.
+    pub fn set_kinematics(&mut self, blocks: impl IntoIterator<Item = KinematicBlock>) {
+        self.kinematics.clear();
+        self.kinematics.extend(blocks);
+        self.jacobian.forget_structure();
     }
 
     /// The continuous extension of the last accepted step.

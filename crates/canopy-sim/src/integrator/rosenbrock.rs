@@ -16,7 +16,7 @@
 use super::{OdeSystem, Solver};
 
 /// Diagonal of Γ.
-pub(super) const GAMMA: f64 = 0.435_866_521_508_459;
+const GAMMA: f64 = 0.435_866_521_508_459;
 const ALPHA2: f64 = 0.871_733_043_016_918;
 const ALPHA3: f64 = 0.731_579_957_788_852_4;
 const A21: f64 = 2.0;
@@ -37,134 +37,13 @@ const E2: f64 = -1.403_239_895_175_999_5;
 const E3: f64 = 1.772_630_127_667_551;
 const E4: f64 = 0.5;
 
-/// Accepted steps a Jacobian is kept for while steps keep passing: the line stiffness changes
-/// as canopies inflate and lines go slack, and a stale `W` shows first as rejected steps.
-const JACOBIAN_MAX_AGE: usize = 20;
-
-/// The finite-difference Jacobian over the live components and the LU factors of `W`.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Jacobian {
-    /// Live component indices, in order (the matrices' row and column order).
-    index: Vec<usize>,
-    /// `∂f_r/∂y_c`, row-major over `index`.
-    matrix: Vec<f64>,
-    /// LU factors of `W` (unit lower triangle below the diagonal), row-major.
-    lu: Vec<f64>,
-    /// Row exchanged with at each elimination step.
-    pivots: Vec<usize>,
-    /// Accepted steps since `matrix` was computed; `None` when it is out of date.
-    age: Option<usize>,
-    /// Whether `matrix` was computed for the step being tried.
-    fresh: bool,
-    /// A state component whose perturbation gave a non-finite derivative, if the last
-    /// Jacobian met one: no smaller step can help that.
-    pub(super) non_finite: Option<usize>,
-    /// Work vector for the solves.
-    rhs: Vec<f64>,
-}
-
-impl Jacobian {
-    /// Marks the Jacobian out of date (a discrete change, or a new live set).
-    pub(super) fn invalidate(&mut self) {
-        self.age = None;
-    }
-
-    /// Notes one accepted step.
-    pub(super) fn accepted(&mut self) {
-        self.age = self.age.map(|a| a + 1).filter(|&a| a < JACOBIAN_MAX_AGE);
-        self.fresh = false;
-    }
-
-    /// Whether a rejected step should be retried with a new Jacobian.
-    pub(super) fn retry_with_new(&mut self) -> bool {
-        if self.fresh {
-            false
-        } else {
-            self.age = None;
-            true
-        }
-    }
-
-    /// Factors `W = I / (h γ) - J` in place (partial pivoting); false if it is singular.
-    fn factor(&mut self, h: f64) -> bool {
-        let n = self.index.len();
-        let diag = 1.0 / (h * GAMMA);
-        self.lu.clear();
-        self.lu.extend(self.matrix.iter().map(|j| -j));
-        for i in 0..n {
-            self.lu[i * n + i] += diag;
-        }
-        self.pivots.clear();
-        let lu = &mut self.lu;
-        for k in 0..n {
-            let mut p = k;
-            for r in k + 1..n {
-                if lu[r * n + k].abs() > lu[p * n + k].abs() {
-                    p = r;
-                }
-            }
-            self.pivots.push(p);
-            let pivot = lu[p * n + k];
-            if pivot == 0.0 || !pivot.is_finite() {
-                return false;
-            }
-            if p != k {
-                for c in 0..n {
-                    lu.swap(k * n + c, p * n + c);
-                }
-            }
-            let (top, below) = lu.split_at_mut((k + 1) * n);
-            let row_k = &top[k * n..];
-            for row in below.chunks_exact_mut(n) {
-                let l = row[k] / pivot;
-                row[k] = l;
-                if l != 0.0 {
-                    for c in k + 1..n {
-                        row[c] -= l * row_k[c];
-                    }
-                }
-            }
-        }
-        true
-    }
-
-    /// Solves `W x = b` for the live components, `b` gathered from `full` and `x` written
-    /// back into it.
-    fn solve(&mut self, full: &mut [f64]) {
-        let n = self.index.len();
-        let x = &mut self.rhs;
-        x.clear();
-        x.extend(self.index.iter().map(|&i| full[i]));
-        for k in 0..n {
-            x.swap(k, self.pivots[k]);
-        }
-        let lu = &self.lu;
-        for r in 1..n {
-            let row = &lu[r * n..r * n + r];
-            let s: f64 = row.iter().zip(&x[..r]).map(|(l, v)| l * v).sum();
-            x[r] -= s;
-        }
-        for r in (0..n).rev() {
-            let row = &lu[r * n + r + 1..(r + 1) * n];
-            let s: f64 = row.iter().zip(&x[r + 1..]).map(|(u, v)| u * v).sum();
-            x[r] = (x[r] - s) / lu[r * n + r];
-        }
-        for (&i, &v) in self.index.iter().zip(x.iter()) {
-            full[i] = v;
-        }
-    }
-}
-
 impl Solver {
     /// The live components' Jacobian at `(t, y)` by forward differences from `f0 = f(t, y)`,
     /// one right-hand side per live component.
     fn compute_jacobian<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64], f0: &[f64]) {
         let jac = &mut self.jacobian;
         jac.non_finite = None;
-        jac.index.clear();
-        for &(a, b) in &self.live_runs {
-            jac.index.extend(a..b);
-        }
+        jac.set_structure(&self.live_runs, &self.kinematics);
         let n = jac.index.len();
         jac.matrix.clear();
         jac.matrix.resize(n * n, 0.0);
@@ -193,8 +72,7 @@ impl Solver {
         }
         self.stats.rhs_evals += n;
         self.stats.jacobians += 1;
-        jac.age = Some(0);
-        jac.fresh = true;
+        jac.computed();
     }
 
     /// One ROS34PW2 step of `h` from `(t, y)`, `f0 = f(t, y)`, into `y_out`; returns the
@@ -210,7 +88,7 @@ impl Solver {
         h: f64,
         y_out: &mut [f64],
     ) -> f64 {
-        if self.jacobian.age.is_none() {
+        if self.jacobian.due() {
             self.compute_jacobian(sys, t, y, f0);
         }
         if let Some(j) = self.jacobian.non_finite {
@@ -218,7 +96,7 @@ impl Solver {
             y_out[j] = f64::NAN;
             return f64::NAN;
         }
-        if !self.jacobian.factor(h) {
+        if !self.jacobian.factor(h, GAMMA) {
             y_out.copy_from_slice(y);
             return f64::INFINITY;
         }

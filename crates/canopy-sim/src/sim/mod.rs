@@ -27,7 +27,8 @@ pub use guidance::{build_reference, record_reference};
 pub use recontact::recontact_pairs;
 
 use crate::integrator::{
-    AbsoluteTolerances, Adaptive, DenseStep, Method, Solver, SolverStats, StepFailure,
+    AbsoluteTolerances, Adaptive, DenseStep, KinematicBlock, Method, Solver, SolverStats,
+    StepFailure,
 };
 use crate::math::{Mat3, Quat, Vec3, set_vec3, vec3_at};
 use crate::output::{BodyHistory, LineHistory};
@@ -222,6 +223,20 @@ impl Simulation {
                 solver.rtol[i] = 0.0;
             }
         }
+        // a body's position moves at its velocity and its quaternion turns at its rates
+        solver.set_kinematics((0..body_count).flat_map(|bi| {
+            let o = body_offset(bi);
+            [
+                KinematicBlock {
+                    rows: o..o + 3,
+                    driver: o + 3..o + 6,
+                },
+                KinematicBlock {
+                    rows: o + 6..o + 10,
+                    driver: o + 10..o + 13,
+                },
+            ]
+        }));
         let empty_eval = Evaluation::for_scenario(&scenario);
         let line_observers = scenario
             .lines
