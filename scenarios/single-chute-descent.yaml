@@ -119,6 +119,19 @@ events:
     trigger: {quantity: line_extension_m, line: riser, above: 0.0}
     actions:
       - start_inflation: chute
+  # The long descent under the open canopy is integrated by the L-stable ROS34PW2 method: the
+  # riser's stiff mode (~42 rad/s) holds Dormand-Prince to steps of ~0.07 s there, long after
+  # it has damped out. The snatch and the opening (peak at ~0.5 s after line stretch) stay with
+  # Dormand-Prince at the tolerances below. Measured on 200 dispersed runs
+  # (`cargo run --release --example accuracy -- 200 1 tests/data/dispersions-test.yaml`):
+  # loads and clearances as accurate as with Dormand-Prince throughout (worst 0.055 % and
+  # 0.011 m against 100x tighter), at a third of the right-hand sides
+  # (docs/scenario-format.md#choosing-the-integrator).
+  descent:
+    after: line_stretch
+    trigger: {quantity: time_since, event: line_stretch, above: 3.0}
+    actions:
+      - set_integrator: {method: ros34pw2, rtol: 1.0e-7, atol: 1.0e-3}
 
 observers:
   lines:

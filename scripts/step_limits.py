@@ -78,9 +78,20 @@ def rosenbrock(text):
     return out
 
 
+def one_method(text):
+    """The scenario without its `set_integrator` actions: its `integrator:` method throughout."""
+    out = re.sub(r"^ *- set_integrator: \{.*\}\n", "", text, flags=re.M)
+    # an `actions:` key left with no items reads as null, not a list: drop it
+    return re.sub(r"^( *)actions:\n(?!\1 )", "", out, flags=re.M)
+
+
 def variants(case, text):
-    v = [
-        ("shipped", text),
+    shipped = text
+    text = one_method(text)
+    v = [("shipped", shipped)]
+    if text != shipped:
+        v.append(("shipped integrator throughout", text))
+    v += [
         ("lines 10x softer", softer_lines(text, 10.0)),
         ("rtol, atol 10x looser", integrator(text, 10.0, 10.0)),
         ("rtol, atol 100x looser", integrator(text, 100.0, 100.0)),

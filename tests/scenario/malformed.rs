@@ -114,6 +114,14 @@ pub const CASES: &[(&str, &str)] = &[
     ),
     ("zero-step-limit", ":41:21: limits.max_steps: must be > 0"),
     (
+        "set-integrator-negative-rtol",
+        ":41:50: events.open.actions[1].set_integrator.rtol: must be > 0, got -0.0000001",
+    ),
+    (
+        "unknown-field-in-set-integrator",
+        ":41:70: events.open.actions[1].set_integrator.max_stp_s: unknown field `max_stp_s`",
+    ),
+    (
         "time-limit-before-start",
         ":41:41: limits.max_time_s: must be a finite time after the start time, got 1",
     ),

@@ -10,13 +10,22 @@
 
 use super::repo;
 use canopy_sim::line::TensionLaw;
-use canopy_sim::{Adaptive, Method, RunOutput, Scenario, Simulation};
+use canopy_sim::{Action, Adaptive, Method, RunOutput, Scenario, Simulation};
 
+fn shipped_tutorial() -> Scenario {
+    canopy_config::load_scenario(&repo("scenarios/single-chute-descent.yaml"))
+        .unwrap()
+        .scenario
+}
+
+/// The tutorial under one method throughout (its descent's `set_integrator` removed), the
+/// riser `stiffer`, at the shipped tolerance divided by `tighten`.
 fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> RunOutput {
-    let mut sc: Scenario =
-        canopy_config::load_scenario(&repo("scenarios/single-chute-descent.yaml"))
-            .unwrap()
-            .scenario;
+    let mut sc = shipped_tutorial();
+    for e in &mut sc.events {
+        e.actions
+            .retain(|a| !matches!(a, Action::SetIntegrator { .. }));
+    }
     for l in &mut sc.lines {
         let TensionLaw::Linear {
             stiffness_n_per_m,
@@ -39,48 +48,92 @@ fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> 
     Simulation::new(sc).unwrap().run().unwrap()
 }
 
+/// Loads within `load_rel`, clearances within `clearance_m` and touchdowns within `miss_m`.
+fn agree(
+    out: &RunOutput,
+    reference: &RunOutput,
+    stiffer: f64,
+    load_rel: f64,
+    clearance_m: f64,
+    miss_m: f64,
+) {
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert_eq!(out.lines.len(), reference.lines.len());
+    assert!(!out.lines.is_empty());
+    for (l, r) in out.lines.iter().zip(&reference.lines) {
+        for (what, a, b) in [
+            ("snatch", l.snatch_peak_n, r.snatch_peak_n),
+            ("opening", l.opening_peak_n, r.opening_peak_n),
+            ("peak", l.peak_n, r.peak_n),
+        ] {
+            assert!(
+                rel(a, b) < load_rel,
+                "riser x{stiffer}: {} {what} {a} N vs {b} N",
+                l.line
+            );
+        }
+    }
+    assert_eq!(out.clearances.len(), reference.clearances.len());
+    assert!(!out.clearances.is_empty());
+    for (c, r) in out.clearances.iter().zip(&reference.clearances) {
+        assert!(
+            (c.min_clearance_m - r.min_clearance_m).abs() < clearance_m,
+            "riser x{stiffer}: {}-{} clearance {} m vs {} m",
+            c.a,
+            c.b,
+            c.min_clearance_m,
+            r.min_clearance_m
+        );
+    }
+    assert_eq!(out.touchdowns.len(), reference.touchdowns.len());
+    assert!(!out.touchdowns.is_empty());
+    for (t, r) in out.touchdowns.iter().zip(&reference.touchdowns) {
+        let miss = (t.downrange_m - r.downrange_m).hypot(t.crossrange_m - r.crossrange_m);
+        assert!(
+            miss < miss_m,
+            "riser x{stiffer}: {} lands {miss} m off",
+            t.body
+        );
+    }
+}
+
 #[test]
 fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_stiffness() {
     for stiffer in [1.0, 10.0, 100.0] {
         let reference = tutorial(stiffer, Method::DormandPrince, 100.0);
         let out = tutorial(stiffer, Method::RosenbrockW, 1.0);
-        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-        assert_eq!(out.lines.len(), reference.lines.len());
-        assert!(!out.lines.is_empty());
-        for (l, r) in out.lines.iter().zip(&reference.lines) {
-            for (what, a, b) in [
-                ("snatch", l.snatch_peak_n, r.snatch_peak_n),
-                ("opening", l.opening_peak_n, r.opening_peak_n),
-                ("peak", l.peak_n, r.peak_n),
-            ] {
-                assert!(
-                    rel(a, b) < 2e-4,
-                    "riser x{stiffer}: {} {what} {a} N vs {b} N",
-                    l.line
-                );
-            }
-        }
-        assert_eq!(out.clearances.len(), reference.clearances.len());
-        assert!(!out.clearances.is_empty());
-        for (c, r) in out.clearances.iter().zip(&reference.clearances) {
-            assert!(
-                (c.min_clearance_m - r.min_clearance_m).abs() < 0.01,
-                "riser x{stiffer}: {}-{} clearance {} m vs {} m",
-                c.a,
-                c.b,
-                c.min_clearance_m,
-                r.min_clearance_m
-            );
-        }
-        assert_eq!(out.touchdowns.len(), reference.touchdowns.len());
-        assert!(!out.touchdowns.is_empty());
-        for (t, r) in out.touchdowns.iter().zip(&reference.touchdowns) {
-            let miss = (t.downrange_m - r.downrange_m).hypot(t.crossrange_m - r.crossrange_m);
-            assert!(
-                miss < 0.01,
-                "riser x{stiffer}: {} lands {miss} m off",
-                t.body
-            );
-        }
+        agree(&out, &reference, stiffer, 2e-4, 0.01, 0.01);
     }
+}
+
+/// The tutorial as shipped hands the descent to ROS34PW2 at looser tolerances three seconds
+/// after line stretch: the loads and the clearance, all found before that, are Dormand-Prince's
+/// at the shipped tolerance (the bounds of the test above); the touchdown carries the descent's
+/// own error, within 0.1 m of tight Dormand-Prince.
+#[test]
+fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_prince_does() {
+    let sc = shipped_tutorial();
+    let switch = sc
+        .events
+        .iter()
+        .flat_map(|e| &e.actions)
+        .find_map(|a| match a {
+            Action::SetIntegrator { method, .. } => Some(*method),
+            _ => None,
+        });
+    assert!(matches!(switch, Some(Method::RosenbrockW(_))), "{switch:?}");
+    let shipped = Simulation::new(sc).unwrap().run().unwrap();
+    let reference = tutorial(1.0, Method::DormandPrince, 100.0);
+    // measured when written: opening load 1.6e-4 (Dormand-Prince's own error at the shipped
+    // tolerance), touchdown 0.025 m
+    agree(&shipped, &reference, 1.0, 2e-4, 0.01, 0.1);
+    // and the descent's steps are no longer held to the riser mode: under half the
+    // right-hand sides of Dormand-Prince throughout (a third on the accuracy example's runs)
+    let explicit = tutorial(1.0, Method::DormandPrince, 1.0);
+    assert!(
+        2 * shipped.rhs_evals < explicit.rhs_evals,
+        "{} vs {}",
+        shipped.rhs_evals,
+        explicit.rhs_evals
+    );
 }

@@ -538,6 +538,7 @@ pub enum RawAction {
         body: String,
         enabled: bool,
     },
+    SetIntegrator(RawIntegrator),
     EndRun,
 }
 

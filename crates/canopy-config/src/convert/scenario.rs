@@ -297,6 +297,13 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
                     body_id(&format!("{ap}.propulsion.body"), body)?,
                     *enabled,
                 ),
+                RawAction::SetIntegrator(m) => {
+                    let (method, atol_by_kind) = method(m);
+                    Action::SetIntegrator {
+                        method,
+                        atol_by_kind,
+                    }
+                }
                 RawAction::EndRun => Action::EndRun,
             });
         }
@@ -347,39 +354,7 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
         });
     }
     if let Some(m) = &raw.integrator {
-        sc.method = match m {
-            RawIntegrator::Dopri5(a) | RawIntegrator::Ros34pw2(a) => {
-                let kinds = [
-                    a.atol_position_m,
-                    a.atol_velocity_mps,
-                    a.atol_attitude,
-                    a.atol_rate_radps,
-                ];
-                if kinds.iter().any(|k| k.is_some()) {
-                    let or_atol = |k: Option<f64>| k.unwrap_or(a.atol);
-                    sc.atol_by_kind = Some(canopy_sim::AbsoluteTolerances {
-                        position_m: or_atol(a.atol_position_m),
-                        velocity_mps: or_atol(a.atol_velocity_mps),
-                        attitude: or_atol(a.atol_attitude),
-                        rate_radps: or_atol(a.atol_rate_radps),
-                    });
-                }
-                let default = Adaptive::default();
-                let settings = Adaptive {
-                    rtol: a.rtol,
-                    atol: a.atol,
-                    initial_step_s: a.initial_step_s.unwrap_or(default.initial_step_s),
-                    min_step_s: a.min_step_s.unwrap_or(default.min_step_s),
-                    max_step_s: a.max_step_s.unwrap_or(default.max_step_s),
-                };
-                if matches!(m, RawIntegrator::Ros34pw2(_)) {
-                    Method::RosenbrockW(settings)
-                } else {
-                    Method::DormandPrince(settings)
-                }
-            }
-            RawIntegrator::Rk4 { step_s } => Method::Rk4 { step_s: *step_s },
-        };
+        (sc.method, sc.atol_by_kind) = method(m);
     }
     if let Some(l) = &raw.limits {
         let d = Limits::default();
@@ -409,4 +384,45 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
         )?);
     }
     Ok(sc)
+}
+
+/// An integration method and its tolerances by kind (none when no kind is given), from the
+/// `integrator` block or a `set_integrator` action (checked by `Scenario::validate`).
+fn method(m: &RawIntegrator) -> (Method, Option<canopy_sim::AbsoluteTolerances>) {
+    match m {
+        RawIntegrator::Dopri5(a) | RawIntegrator::Ros34pw2(a) => {
+            let kinds = [
+                a.atol_position_m,
+                a.atol_velocity_mps,
+                a.atol_attitude,
+                a.atol_rate_radps,
+            ];
+            let or_atol = |k: Option<f64>| k.unwrap_or(a.atol);
+            let by_kind =
+                kinds
+                    .iter()
+                    .any(|k| k.is_some())
+                    .then(|| canopy_sim::AbsoluteTolerances {
+                        position_m: or_atol(a.atol_position_m),
+                        velocity_mps: or_atol(a.atol_velocity_mps),
+                        attitude: or_atol(a.atol_attitude),
+                        rate_radps: or_atol(a.atol_rate_radps),
+                    });
+            let default = Adaptive::default();
+            let settings = Adaptive {
+                rtol: a.rtol,
+                atol: a.atol,
+                initial_step_s: a.initial_step_s.unwrap_or(default.initial_step_s),
+                min_step_s: a.min_step_s.unwrap_or(default.min_step_s),
+                max_step_s: a.max_step_s.unwrap_or(default.max_step_s),
+            };
+            let method = if matches!(m, RawIntegrator::Ros34pw2(_)) {
+                Method::RosenbrockW(settings)
+            } else {
+                Method::DormandPrince(settings)
+            };
+            (method, by_kind)
+        }
+        RawIntegrator::Rk4 { step_s } => (Method::Rk4 { step_s: *step_s }, None),
+    }
 }

@@ -68,6 +68,8 @@ pub(super) struct Jacobian {
     j_qq: Vec<f64>,
     coupling: Vec<f64>,
     gathered: bool,
+    /// The step `lu` holds the factors of `W` for, if they are of the current Jacobian.
+    factored_h: Option<f64>,
     /// LU factors of `S` (unit lower triangle below the diagonal), row-major.
     lu: Vec<f64>,
     /// Row exchanged with at each elimination step.
@@ -108,6 +110,7 @@ impl Jacobian {
         self.age = Some(0);
         self.fresh = true;
         self.gathered = false;
+        self.factored_h = None;
     }
 
     /// Notes one accepted step.
@@ -204,6 +207,10 @@ impl Jacobian {
     /// Factors `W = I / (h γ) - J` (`gamma` the method's diagonal): each block's `W_KK` is
     /// inverted and the Schur complement LU-factored with partial pivoting. False if singular.
     pub(super) fn factor(&mut self, h: f64, gamma: f64) -> bool {
+        if self.factored_h == Some(h) {
+            return true;
+        }
+        self.factored_h = None;
         if !self.gathered {
             self.gather();
         }
@@ -257,7 +264,11 @@ impl Jacobian {
                 }
             }
         }
-        lu_factor(lu, nq, &mut self.pivots)
+        let ok = lu_factor(lu, nq, &mut self.pivots);
+        if ok {
+            self.factored_h = Some(h);
+        }
+        ok
     }
 
     /// Solves `W x = b` for the live components, `b` gathered from `full` and `x` written

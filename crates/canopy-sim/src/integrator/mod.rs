@@ -102,6 +102,9 @@ pub enum StepFailure {
 const SAFETY: f64 = 0.9;
 const MAX_GROWTH: f64 = 5.0;
 const MAX_SHRINK: f64 = 0.2;
+/// Largest growth the Rosenbrock-W step forgoes to reuse `W`'s factors (Hairer & Wanner's
+/// RADAU5 keeps its step for proposals of 1 to 1.2 times it).
+const ROSENBROCK_HOLD: f64 = 1.2;
 
 // Dormand-Prince 5(4) tableau.
 const C2: f64 = 1.0 / 5.0;
@@ -271,6 +274,19 @@ impl Solver {
         self.method
     }
 
+    /// Steps on with `method` (its tolerances replace the uniform ones; set per-component
+    /// ones after), from its own initial step.
+    pub fn set_method(&mut self, method: Method) {
+        self.method = method;
+        let (atol, rtol) = match method {
+            Method::DormandPrince(a) | Method::RosenbrockW(a) => (a.atol, a.rtol),
+            Method::Rk4 { .. } => (0.0, 0.0),
+        };
+        self.atol.fill(atol);
+        self.rtol.fill(rtol);
+        self.reset_step();
+    }
+
     /// Resets the proposed step (after a discontinuity such as an event action).
     pub fn reset_step(&mut self) {
         self.jacobian.invalidate();
@@ -388,6 +404,10 @@ impl Solver {
                         if rejected {
                             fac = fac.min(1.0);
                         }
+                        if implicit && (1.0..=ROSENBROCK_HOLD).contains(&fac) {
+                            // the same step again keeps W's factors (RADAU5's rule)
+                            fac = 1.0;
+                        }
                         // a step shortened to land on t_max says nothing about the next size
                         if !last || fac < 1.0 {
                             self.h_next = (h * fac).min(max_step_s);
@@ -395,11 +415,11 @@ impl Solver {
                         return Ok(h);
                     }
                     self.stats.rejected += 1;
-                    rejected = true;
-                    if implicit {
-                        // a stale W shows as a rejection: the retry gets a new Jacobian
+                    if implicit && rejected {
+                        // a stale W shows as rejections: the second retry gets a new Jacobian
                         self.jacobian.retry_with_new();
                     }
+                    rejected = true;
                     let tried = h;
                     h *= (SAFETY / fac_error).max(MAX_SHRINK);
                     if h < min_step_s {

@@ -251,6 +251,16 @@ pub enum Action {
     SetController(BodyId, bool),
     /// Switch a body's terminal-descent engines on or off.
     SetPropulsion(BodyId, bool),
+    /// Integrate on from here with another method or other tolerances, as POST's phases each
+    /// set their own integration: an explicit method through the snatch and opening
+    /// transients, an L-stable one for the long descent that the stiff lines would otherwise
+    /// hold to the explicit method's stability limit.
+    SetIntegrator {
+        /// The method and its settings.
+        method: Method,
+        /// Its absolute tolerances by kind of state (none: its `atol` for all).
+        atol_by_kind: Option<crate::integrator::AbsoluteTolerances>,
+    },
     /// End the run.
     EndRun,
 }

@@ -2,7 +2,6 @@
 //! unique, and the event structure can run. Errors name the offending field by path.
 
 use super::*;
-use crate::integrator::Adaptive;
 use crate::math::is_positive_definite;
 
 fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
@@ -18,6 +17,35 @@ fn positive(path: String, v: f64) -> Result<(), ScenarioError> {
     } else {
         Err(err(path, format!("must be > 0, got {v}")))
     }
+}
+
+/// An integration method's settings, under `prefix` (`integrator`, or an action's).
+fn check_method(
+    prefix: &str,
+    method: &Method,
+    atol_by_kind: Option<&crate::integrator::AbsoluteTolerances>,
+) -> Result<(), ScenarioError> {
+    let field = |f: &str| format!("{prefix}.{f}");
+    match *method {
+        Method::DormandPrince(a) | Method::RosenbrockW(a) => {
+            positive(field("rtol"), a.rtol)?;
+            positive(field("atol"), a.atol)?;
+            if let Some(k) = atol_by_kind {
+                positive(field("atol_position_m"), k.position_m)?;
+                positive(field("atol_velocity_mps"), k.velocity_mps)?;
+                positive(field("atol_attitude"), k.attitude)?;
+                positive(field("atol_rate_radps"), k.rate_radps)?;
+            }
+            positive(field("initial_step_s"), a.initial_step_s)?;
+            positive(field("min_step_s"), a.min_step_s)?;
+            positive(field("max_step_s"), a.max_step_s)?;
+            if a.min_step_s > a.max_step_s {
+                return Err(err(field("min_step_s"), "must not exceed max_step_s"));
+            }
+        }
+        Method::Rk4 { step_s } => positive(field("step_s"), step_s)?,
+    }
+    Ok(())
 }
 
 fn non_negative(path: String, v: f64) -> Result<(), ScenarioError> {
@@ -485,6 +513,14 @@ impl Scenario {
                             ));
                         }
                     }
+                    Action::SetIntegrator {
+                        method,
+                        atol_by_kind,
+                    } => check_method(
+                        &format!("{path}.set_integrator"),
+                        method,
+                        atol_by_kind.as_ref(),
+                    )?,
                     Action::EndRun => {}
                 }
             }
@@ -550,38 +586,7 @@ impl Scenario {
                 }
             }
         }
-        match self.method {
-            Method::DormandPrince(Adaptive {
-                rtol,
-                atol,
-                initial_step_s,
-                min_step_s,
-                max_step_s,
-            })
-            | Method::RosenbrockW(Adaptive {
-                rtol,
-                atol,
-                initial_step_s,
-                min_step_s,
-                max_step_s,
-            }) => {
-                positive("integrator.rtol".into(), rtol)?;
-                positive("integrator.atol".into(), atol)?;
-                if let Some(k) = &self.atol_by_kind {
-                    positive("integrator.atol_position_m".into(), k.position_m)?;
-                    positive("integrator.atol_velocity_mps".into(), k.velocity_mps)?;
-                    positive("integrator.atol_attitude".into(), k.attitude)?;
-                    positive("integrator.atol_rate_radps".into(), k.rate_radps)?;
-                }
-                positive("integrator.initial_step_s".into(), initial_step_s)?;
-                positive("integrator.min_step_s".into(), min_step_s)?;
-                positive("integrator.max_step_s".into(), max_step_s)?;
-                if min_step_s > max_step_s {
-                    return Err(err("integrator.min_step_s", "must not exceed max_step_s"));
-                }
-            }
-            Method::Rk4 { step_s } => positive("integrator.step_s".into(), step_s)?,
-        }
+        check_method("integrator", &self.method, self.atol_by_kind.as_ref())?;
         positive(
             "limits.event_time_tolerance_s".into(),
             self.limits.event_time_tolerance_s,

@@ -101,6 +101,19 @@ impl Simulation {
                 self.discrete.bodies[b.0].propulsion_on = *on;
                 Ok(())
             }
+            Action::SetIntegrator {
+                method,
+                atol_by_kind,
+            } => {
+                // the live set and the step are reset after every event's actions
+                self.solver.set_method(*method);
+                super::state::set_tolerances(
+                    &mut self.solver,
+                    self.scenario.bodies.len(),
+                    *atol_by_kind,
+                );
+                Ok(())
+            }
             Action::EndRun => {
                 self.end = Some(EndReason::EndEvent(
                     self.events

@@ -26,10 +26,7 @@ pub use error::SimError;
 pub use guidance::{build_reference, record_reference};
 pub use recontact::recontact_pairs;
 
-use crate::integrator::{
-    AbsoluteTolerances, Adaptive, DenseStep, KinematicBlock, Method, Solver, SolverStats,
-    StepFailure,
-};
+use crate::integrator::{DenseStep, Method, Solver, SolverStats, StepFailure};
 use crate::math::{Mat3, Quat, Vec3, set_vec3, vec3_at};
 use crate::output::{BodyHistory, LineHistory};
 use crate::output::{DeployConditions, EndReason, EventRecord, History, RunOutput, Touchdown};
@@ -42,8 +39,8 @@ use history::HistoryRecorder;
 use observe::LineObserverState;
 use recontact::{PairWatch, watched_pairs};
 use state::{
-    BODY_SLOTS, BodyStatus, DiscreteState, NodeLine, body_offset, cm_state, mass_properties,
-    node_slot, normalize_quaternions, set_node_slot,
+    BODY_SLOTS, BodyStatus, DiscreteState, NodeLine, body_offset, cm_state, kinematic_blocks,
+    mass_properties, node_slot, normalize_quaternions, set_node_slot,
 };
 
 /// What one call to [`Simulation::advance`] did.
@@ -199,44 +196,8 @@ impl Simulation {
             set_node_slot(&mut y, body_count, ni, &p);
         }
         let mut solver = Solver::new(scenario.method, n);
-        if let Some(&Adaptive { rtol, atol, .. }) = scenario.method.adaptive() {
-            let kinds = scenario
-                .atol_by_kind
-                .unwrap_or(AbsoluteTolerances::uniform(atol));
-            for bi in 0..body_count {
-                let o = body_offset(bi);
-                // positions are planet-centred (~3.4e6 m): control them absolutely, or a relative
-                // tolerance would allow centimetres of line-stretch error
-                for (range, a, r) in [
-                    (0..3, kinds.position_m, 0.0),
-                    (3..6, kinds.velocity_mps, rtol),
-                    (6..10, kinds.attitude, rtol),
-                    (10..13, kinds.rate_radps, rtol),
-                ] {
-                    for i in range {
-                        solver.atol[o + i] = a;
-                        solver.rtol[o + i] = r;
-                    }
-                }
-            }
-            for i in body_count * BODY_SLOTS..n {
-                solver.rtol[i] = 0.0;
-            }
-        }
-        // a body's position moves at its velocity and its quaternion turns at its rates
-        solver.set_kinematics((0..body_count).flat_map(|bi| {
-            let o = body_offset(bi);
-            [
-                KinematicBlock {
-                    rows: o..o + 3,
-                    driver: o + 3..o + 6,
-                },
-                KinematicBlock {
-                    rows: o + 6..o + 10,
-                    driver: o + 10..o + 13,
-                },
-            ]
-        }));
+        state::set_tolerances(&mut solver, body_count, scenario.atol_by_kind);
+        solver.set_kinematics(kinematic_blocks(body_count));
         let empty_eval = Evaluation::for_scenario(&scenario);
         let line_observers = scenario
             .lines
@@ -574,7 +535,7 @@ impl Simulation {
             StepFailure::StepTooSmall { t_s, h_s, worst } => SimError::StepTooSmall {
                 time_s: t_s,
                 step_s: h_s,
-                floor_s: match self.scenario.method {
+                floor_s: match self.solver.method() {
                     Method::DormandPrince(a) | Method::RosenbrockW(a) => a.min_step_s,
                     Method::Rk4 { step_s } => step_s,
                 },

@@ -12,6 +12,7 @@
 //! Discrete state ([`DiscreteState`]): which parts each body carries, which lines are
 //! connected, which events fired, inflation starts and switches. It changes only at events.
 
+use crate::integrator::{AbsoluteTolerances, Adaptive, KinematicBlock, Solver};
 use crate::math::{Mat3, Vec3, set_vec3, vec3_at};
 use crate::scenario::{AeroId, BodyId, BodyState, Part, PartId};
 
@@ -46,6 +47,57 @@ pub(crate) fn copy_node_slots(from: &[f64], to: &mut [f64], body_count: usize) {
 /// Stores a node placement in its slots.
 pub(crate) fn set_node_slot(y: &mut [f64], body_count: usize, node: usize, p: &Vec3) {
     set_vec3(y, node_offset(body_count, node), p);
+}
+
+/// Sets the solver's per-component tolerances from its method's `rtol` and `atol` (or the
+/// tolerances by kind): positions absolute only, the other kinds relative too, node slots
+/// absolute (they are not integrated).
+pub(crate) fn set_tolerances(
+    solver: &mut Solver,
+    body_count: usize,
+    atol_by_kind: Option<AbsoluteTolerances>,
+) {
+    let Some(&Adaptive { rtol, atol, .. }) = solver.method().adaptive() else {
+        return;
+    };
+    let kinds = atol_by_kind.unwrap_or(AbsoluteTolerances::uniform(atol));
+    for bi in 0..body_count {
+        let o = body_offset(bi);
+        // positions are planet-centred (~3.4e6 m): control them absolutely, or a relative
+        // tolerance would allow centimetres of line-stretch error
+        for (range, a, r) in [
+            (0..3, kinds.position_m, 0.0),
+            (3..6, kinds.velocity_mps, rtol),
+            (6..10, kinds.attitude, rtol),
+            (10..13, kinds.rate_radps, rtol),
+        ] {
+            for i in range {
+                solver.atol[o + i] = a;
+                solver.rtol[o + i] = r;
+            }
+        }
+    }
+    for i in body_count * BODY_SLOTS..solver.rtol.len() {
+        solver.rtol[i] = 0.0;
+    }
+}
+
+/// Each body's kinematic blocks: its position moves at its velocity and its quaternion turns at
+/// its rates, whatever the forces (the Rosenbrock-W solve eliminates them).
+pub(crate) fn kinematic_blocks(body_count: usize) -> impl Iterator<Item = KinematicBlock> {
+    (0..body_count).flat_map(|bi| {
+        let o = body_offset(bi);
+        [
+            KinematicBlock {
+                rows: o..o + 3,
+                driver: o + 3..o + 6,
+            },
+            KinematicBlock {
+                rows: o + 6..o + 10,
+                driver: o + 10..o + 13,
+            },
+        ]
+    })
 }
 
 /// A landed body, held fixed to the rotating planet.
