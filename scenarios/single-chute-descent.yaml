@@ -125,13 +125,14 @@ events:
   # Dormand-Prince at the tolerances below. Measured on 200 dispersed runs
   # (`cargo run --release --example accuracy -- 200 1 tests/data/dispersions-test.yaml`):
   # loads and clearances as accurate as with Dormand-Prince throughout (worst 0.055 % and
-  # 0.011 m against 100x tighter), at a third of the right-hand sides
+  # 0.011 m against 100x tighter), at a quarter of the right-hand sides; a field left out of
+  # set_integrator takes its default, not the value above
   # (docs/scenario-format.md#choosing-the-integrator).
   descent:
     after: line_stretch
     trigger: {quantity: time_since, event: line_stretch, above: 3.0}
     actions:
-      - set_integrator: {method: ros34pw2, rtol: 1.0e-7, atol: 1.0e-3}
+      - set_integrator: {method: ros34pw2, rtol: 1.0e-7, atol: 1.0e-3, max_step_s: 1.0}
 
 observers:
   lines:

@@ -79,10 +79,27 @@ def rosenbrock(text):
 
 
 def one_method(text):
-    """The scenario without its `set_integrator` actions: its `integrator:` method throughout."""
-    out = re.sub(r"^ *- set_integrator: \{.*\}\n", "", text, flags=re.M)
-    # an `actions:` key left with no items reads as null, not a list: drop it
-    return re.sub(r"^( *)actions:\n(?!\1 )", "", out, flags=re.M)
+    """The scenario without its events that only switch the integrator (`set_integrator`), so
+    its `integrator:` method runs throughout and no step is reset where they fired."""
+    lines = text.splitlines(keepends=True)
+    out, i, in_events = [], 0, False
+    while i < len(lines):
+        line = lines[i]
+        if re.match(r"^[A-Za-z_]", line):
+            in_events = line.startswith("events:")
+        # an event: a two-space-indented key under `events:`, its body indented deeper
+        if in_events and re.match(r"^  [A-Za-z0-9_]+:\s*$", line):
+            j = i + 1
+            while j < len(lines) and (lines[j].startswith("   ") or not lines[j].strip()):
+                j += 1
+            actions = re.findall(r"^ *- ([a-z_]+):", "".join(lines[i + 1 : j]), flags=re.M)
+            if not (actions and all(a == "set_integrator" for a in actions)):
+                out.extend(lines[i:j])
+            i = j
+            continue
+        out.append(line)
+        i += 1
+    return "".join(out)
 
 
 def variants(case, text):

@@ -18,14 +18,20 @@ fn shipped_tutorial() -> Scenario {
         .scenario
 }
 
-/// The tutorial under one method throughout (its descent's `set_integrator` removed), the
+/// The tutorial under one method throughout (its descent event removed), the
 /// riser `stiffer`, at the shipped tolerance divided by `tighten`.
 fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> RunOutput {
     let mut sc = shipped_tutorial();
-    for e in &mut sc.events {
+    // the descent event only switches the method: drop it whole (it is the last event, so no
+    // other event's index moves), or it would still reset the step when it fires
+    let switching = |e: &canopy_sim::EventSpec| {
         e.actions
-            .retain(|a| !matches!(a, Action::SetIntegrator { .. }));
-    }
+            .iter()
+            .all(|a| matches!(a, Action::SetIntegrator { .. }))
+    };
+    assert!(sc.events.last().is_some_and(switching));
+    assert_eq!(sc.events.iter().filter(|e| switching(e)).count(), 1);
+    sc.events.pop();
     for l in &mut sc.lines {
         let TensionLaw::Linear {
             stiffness_n_per_m,
@@ -125,10 +131,10 @@ fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_pri
     let shipped = Simulation::new(sc).unwrap().run().unwrap();
     let reference = tutorial(1.0, Method::DormandPrince, 100.0);
     // measured when written: opening load 1.6e-4 (Dormand-Prince's own error at the shipped
-    // tolerance), touchdown 0.025 m
+    // tolerance), touchdown 0.0094 m
     agree(&shipped, &reference, 1.0, 2e-4, 0.01, 0.1);
     // and the descent's steps are no longer held to the riser mode: under half the
-    // right-hand sides of Dormand-Prince throughout (a third on the accuracy example's runs)
+    // right-hand sides of Dormand-Prince throughout (a quarter on the accuracy example's runs)
     let explicit = tutorial(1.0, Method::DormandPrince, 1.0);
     assert!(
         2 * shipped.rhs_evals < explicit.rhs_evals,

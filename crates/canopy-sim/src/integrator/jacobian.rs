@@ -68,8 +68,9 @@ pub(super) struct Jacobian {
     j_qq: Vec<f64>,
     coupling: Vec<f64>,
     gathered: bool,
-    /// The step `lu` holds the factors of `W` for, if they are of the current Jacobian.
-    factored_h: Option<f64>,
+    /// The step and `γ` that `lu` holds the factors of `W` for, if they are of the current
+    /// Jacobian.
+    factored_for: Option<(f64, f64)>,
     /// LU factors of `S` (unit lower triangle below the diagonal), row-major.
     lu: Vec<f64>,
     /// Row exchanged with at each elimination step.
@@ -110,7 +111,7 @@ impl Jacobian {
         self.age = Some(0);
         self.fresh = true;
         self.gathered = false;
-        self.factored_h = None;
+        self.factored_for = None;
     }
 
     /// Notes one accepted step.
@@ -130,8 +131,9 @@ impl Jacobian {
     }
 
     /// Sets the live components (`runs` of consecutive indices) and which of them to eliminate:
-    /// a block is eliminated when its rows and driver are all live, and no row of it is
-    /// another block's or a driver. Keeps the arrays when the live set is the one they were
+    /// a block is eliminated when its rows and driver (not empty, each at most [`MAX_BLOCK`])
+    /// are all live, and no row of it is another block's or a driver (so `S` keeps at least
+    /// the drivers). Keeps the arrays when the live set is the one they were
     /// built for ([`Jacobian::forget_structure`] after new `kinematics`).
     pub(super) fn set_structure(&mut self, runs: &[(usize, usize)], kinematics: &[KinematicBlock]) {
         let live = runs.iter().flat_map(|&(a, b)| a..b);
@@ -147,7 +149,8 @@ impl Jacobian {
         let overlaps = |a: &Range<usize>, b: &Range<usize>| a.start < b.end && b.start < a.end;
         let chosen: Vec<&KinematicBlock> = kinematics
             .iter()
-            .filter(|k| k.rows.len() <= MAX_BLOCK && k.driver.len() <= MAX_BLOCK)
+            .filter(|k| !k.driver.is_empty() && k.rows.len() <= MAX_BLOCK)
+            .filter(|k| k.driver.len() <= MAX_BLOCK)
             .filter(|k| all_live(&k.rows) && all_live(&k.driver) && !overlaps(&k.rows, &k.driver))
             .filter(|k| {
                 kinematics.iter().all(|o| {
@@ -207,10 +210,10 @@ impl Jacobian {
     /// Factors `W = I / (h γ) - J` (`gamma` the method's diagonal): each block's `W_KK` is
     /// inverted and the Schur complement LU-factored with partial pivoting. False if singular.
     pub(super) fn factor(&mut self, h: f64, gamma: f64) -> bool {
-        if self.factored_h == Some(h) {
+        if self.factored_for == Some((h, gamma)) {
             return true;
         }
-        self.factored_h = None;
+        self.factored_for = None;
         if !self.gathered {
             self.gather();
         }
@@ -266,7 +269,7 @@ impl Jacobian {
         }
         let ok = lu_factor(lu, nq, &mut self.pivots);
         if ok {
-            self.factored_h = Some(h);
+            self.factored_for = Some((h, gamma));
         }
         ok
     }

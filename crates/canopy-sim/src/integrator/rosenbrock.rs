@@ -15,6 +15,9 @@
 
 use super::{OdeSystem, Solver};
 
+/// Largest finite-difference perturbation of a component, in its SI unit.
+const MAX_PERTURBATION: f64 = 1e-6;
+
 /// Diagonal of Γ.
 const GAMMA: f64 = 0.435_866_521_508_459;
 const ALPHA2: f64 = 0.871_733_043_016_918;
@@ -51,13 +54,15 @@ impl Solver {
         let column = &mut self.k[5];
         perturbed.copy_from_slice(y);
         for (c, &j) in jac.index.iter().enumerate() {
-            // one error scale (atol + rtol |y|): 1e-6 m for a planet-centred position. The
-            // usual relative sqrt(ε) step would move it 5 cm and slacken a taut stiff riser
+            // one error scale (atol + rtol |y|), at most 1e-6 in the component's SI unit:
+            // 1e-6 m for a planet-centred position. The usual relative sqrt(ε) step would
+            // move it 5 cm, and a loose atol (1e-3) 1 mm, enough to slacken a taut stiff riser
             // (it stretches millimetres), and the Jacobian of the other side of the kink is
             // the wrong one; a W-method needs no more accuracy from it than this. At least
             // 1000 ulps of the component, so its own rounding stays below 0.1 % of the step.
-            let delta =
-                (self.atol[j] + self.rtol[j] * y[j].abs()).max(1e3 * f64::EPSILON * y[j].abs());
+            let delta = (self.atol[j] + self.rtol[j] * y[j].abs())
+                .min(MAX_PERTURBATION)
+                .max(1e3 * f64::EPSILON * y[j].abs());
             perturbed[j] = y[j] + delta;
             let delta = perturbed[j] - y[j];
             sys.rhs(t, perturbed, column);
