@@ -229,42 +229,22 @@ impl Jacobian {
             lu[i * nq + i] += diag;
         }
         for b in &mut self.blocks {
-            let (m, c) = (b.m, b.c);
-            let mut w = [0.0; MAX_BLOCK * MAX_BLOCK];
-            for r in 0..m {
-                let row = &j[b.rows[r] * n..(b.rows[r] + 1) * n];
-                for s in 0..m {
-                    w[r * m + s] = -row[b.rows[s]];
-                }
-                w[r * m + r] += diag;
-            }
-            if !invert(&mut w, m, &mut b.inverse) {
+            let block = BlockFactor {
+                j,
+                n,
+                reduced: &self.reduced,
+                coupling: &self.coupling,
+                nk,
+                diag,
+            };
+            let ok = match (b.m, b.c) {
+                // the simulator's two shapes, as constants: the kernel's loops unroll
+                (3, 3) => block.factor(b, 3, 3, lu),
+                (4, 3) => block.factor(b, 4, 3, lu),
+                (m, c) => block.factor(b, m, c, lu),
+            };
+            if !ok {
                 return false;
-            }
-            let mut j_kd = [0.0; MAX_BLOCK * MAX_BLOCK];
-            for s in 0..m {
-                let row = &j[b.rows[s] * n..(b.rows[s] + 1) * n];
-                for col in 0..c {
-                    j_kd[s * c + col] = row[self.reduced[b.driver[col]]];
-                }
-            }
-            for r in 0..m {
-                for col in 0..c {
-                    b.gain[r * c + col] = (0..m)
-                        .map(|s| b.inverse[r * m + s] * j_kd[s * c + col])
-                        .sum();
-                }
-            }
-            // S = W_QQ - J_QK gain (W_QK = -J_QK, W_KD = -J_KD)
-            for (s_row, j_qk) in lu.chunks_exact_mut(nq).zip(self.coupling.chunks_exact(nk)) {
-                for r in 0..m {
-                    let v = j_qk[b.first + r];
-                    if v != 0.0 {
-                        for col in 0..c {
-                            s_row[b.driver[col]] -= v * b.gain[r * c + col];
-                        }
-                    }
-                }
             }
         }
         let ok = lu_factor(lu, nq, &mut self.pivots);
@@ -283,10 +263,11 @@ impl Jacobian {
         x.extend(self.index.iter().map(|&i| full[i]));
         // each block's part with its driver at rest: W_KK⁻¹ b_K
         for b in &self.blocks {
-            let m = b.m;
-            for r in 0..m {
-                self.block_start[b.first + r] =
-                    (0..m).map(|s| b.inverse[r * m + s] * x[b.rows[s]]).sum();
+            let start = &mut self.block_start[b.first..b.first + b.m];
+            match b.m {
+                3 => block_start(b, 3, x, start),
+                4 => block_start(b, 4, x, start),
+                m => block_start(b, m, x, start),
             }
         }
         // the reduced right-hand side b_Q - W_QK W_KK⁻¹ b_K = b_Q + J_QK W_KK⁻¹ b_K
@@ -307,12 +288,11 @@ impl Jacobian {
             x[qi] = v;
         }
         for b in &self.blocks {
-            let c = b.c;
-            for r in 0..b.m {
-                let moved: f64 = (0..c)
-                    .map(|col| b.gain[r * c + col] * xq[b.driver[col]])
-                    .sum();
-                x[b.rows[r]] = self.block_start[b.first + r] + moved;
+            let start = &self.block_start[b.first..b.first + b.m];
+            match (b.m, b.c) {
+                (3, 3) => block_back(b, 3, 3, start, xq, x),
+                (4, 3) => block_back(b, 4, 3, start, xq, x),
+                (m, c) => block_back(b, m, c, start, xq, x),
             }
         }
         for (&i, &v) in self.index.iter().zip(x.iter()) {
@@ -321,8 +301,97 @@ impl Jacobian {
     }
 }
 
+/// What a block's part of the factorisation reads: the Jacobian (`n` x `n`), the reduced
+/// components, `J_QK` (`nk` columns) and `1 / (h γ)`.
+struct BlockFactor<'a> {
+    j: &'a [f64],
+    n: usize,
+    reduced: &'a [usize],
+    coupling: &'a [f64],
+    nk: usize,
+    diag: f64,
+}
+
+impl BlockFactor<'_> {
+    /// Inverts the block's `W_KK` (m x m), forms its gain `W_KK⁻¹ J_KD` (m x c) and takes
+    /// `J_QK gain` off the Schur complement `s` (W_QK = -J_QK, W_KD = -J_KD); false if
+    /// `W_KK` is singular. Inlined with constant sizes where it is called.
+    #[inline(always)]
+    fn factor(&self, b: &mut Block, m: usize, c: usize, s: &mut [f64]) -> bool {
+        let (j, n) = (self.j, self.n);
+        let mut w = [0.0; MAX_BLOCK * MAX_BLOCK];
+        for r in 0..m {
+            let row = &j[b.rows[r] * n..(b.rows[r] + 1) * n];
+            for k in 0..m {
+                w[r * m + k] = -row[b.rows[k]];
+            }
+            w[r * m + r] += self.diag;
+        }
+        if !invert(&mut w, m, &mut b.inverse) {
+            return false;
+        }
+        let mut j_kd = [0.0; MAX_BLOCK * MAX_BLOCK];
+        for k in 0..m {
+            let row = &j[b.rows[k] * n..(b.rows[k] + 1) * n];
+            for col in 0..c {
+                j_kd[k * c + col] = row[self.reduced[b.driver[col]]];
+            }
+        }
+        for r in 0..m {
+            for col in 0..c {
+                let mut sum = 0.0;
+                for k in 0..m {
+                    sum += b.inverse[r * m + k] * j_kd[k * c + col];
+                }
+                b.gain[r * c + col] = sum;
+            }
+        }
+        let nq = self.reduced.len();
+        for (s_row, j_qk) in s
+            .chunks_exact_mut(nq)
+            .zip(self.coupling.chunks_exact(self.nk))
+        {
+            for r in 0..m {
+                let v = j_qk[b.first + r];
+                if v != 0.0 {
+                    for col in 0..c {
+                        s_row[b.driver[col]] -= v * b.gain[r * c + col];
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// `start = W_KK⁻¹ b_K` for block `b` (`m` rows), `b` read from the gathered `x`.
+#[inline(always)]
+fn block_start(b: &Block, m: usize, x: &[f64], start: &mut [f64]) {
+    for (r, out) in start.iter_mut().enumerate().take(m) {
+        let mut sum = 0.0;
+        for k in 0..m {
+            sum += b.inverse[r * m + k] * x[b.rows[k]];
+        }
+        *out = sum;
+    }
+}
+
+/// `x_K = start + gain x_D` for block `b` (`m` rows, `c` driver components), `x_D` read from
+/// the reduced solution `xq`.
+#[inline(always)]
+fn block_back(b: &Block, m: usize, c: usize, start: &[f64], xq: &[f64], x: &mut [f64]) {
+    for r in 0..m {
+        let mut moved = 0.0;
+        for col in 0..c {
+            moved += b.gain[r * c + col] * xq[b.driver[col]];
+        }
+        x[b.rows[r]] = start[r] + moved;
+    }
+}
+
 /// `inverse = a⁻¹` for the `m x m` row-major `a` (overwritten), by Gauss-Jordan elimination
 /// with partial pivoting; false if `a` is singular.
+#[inline(always)]
 fn invert(a: &mut [f64], m: usize, inverse: &mut [f64]) -> bool {
     for r in 0..m {
         for c in 0..m {
