@@ -143,3 +143,34 @@ fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_pri
         explicit.rhs_evals
     );
 }
+
+/// A run may switch back: the tutorial's descent handed to ROS34PW2 and, 20 s later, back to
+/// Dormand-Prince at the shipped settings (the tolerances by component are reset with it). It
+/// lands where tight Dormand-Prince does, as the shipped switch alone does.
+#[test]
+fn a_run_switched_to_rosenbrock_w_and_back_lands_where_tight_dormand_prince_does() {
+    let path = repo("scenarios/single-chute-descent.yaml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let back = text.replace(
+        "\nobservers:\n",
+        "  back_to_explicit:\n    after: descent\n    trigger: {quantity: time_since, event: descent, above: 20.0}\n    actions:\n      - set_integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 0.5}\n\nobservers:\n",
+    );
+    assert_ne!(back, text);
+    let sc = canopy_config::parse_scenario_bytes(back.as_bytes(), &path)
+        .unwrap()
+        .scenario;
+    let out = Simulation::new(sc).unwrap().run().unwrap();
+    assert!(out.events.iter().any(|e| e.name == "back_to_explicit"));
+    let reference = tutorial(1.0, Method::DormandPrince, 100.0);
+    agree(&out, &reference, 1.0, 2e-4, 0.01, 0.1);
+    // between the shipped switch and Dormand-Prince throughout in cost
+    let shipped = Simulation::new(shipped_tutorial()).unwrap().run().unwrap();
+    let explicit = tutorial(1.0, Method::DormandPrince, 1.0);
+    assert!(
+        shipped.rhs_evals < out.rhs_evals && out.rhs_evals < explicit.rhs_evals,
+        "{} {} {}",
+        shipped.rhs_evals,
+        out.rhs_evals,
+        explicit.rhs_evals
+    );
+}
