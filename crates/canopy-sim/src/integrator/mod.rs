@@ -416,7 +416,8 @@ impl Solver {
                     }
                     self.stats.rejected += 1;
                     if implicit && rejected {
-                        // a stale W shows as rejections: the second retry gets a new Jacobian
+                        // a stale W shows as rejections: after two in a row, a new Jacobian
+                        // (one rejection is usually the step's accuracy, which W does not set)
                         self.jacobian.retry_with_new();
                     }
                     rejected = true;
