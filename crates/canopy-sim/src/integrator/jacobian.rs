@@ -485,12 +485,25 @@ fn lu_solve(lu: &[f64], pivots: &[usize], x: &mut [f64]) {
 mod tests {
     use super::*;
 
-    /// Two bodies of the simulator's layout (position 3, velocity 3, quaternion 4, rates 3)
-    /// and its kinematic blocks: a Jacobian with that structure (positions driven by
-    /// velocities, quaternions by themselves and rates) and dense elsewhere.
+    /// Two "bodies" of the simulator's layout (position 3, velocity 3, quaternion 4, rates 3)
+    /// with a few components not live: a Jacobian with the kinematic structure (positions
+    /// driven by velocities, quaternions by themselves and rates) and dense elsewhere.
     fn structured(live: &[(usize, usize)]) -> (Jacobian, Vec<KinematicBlock>) {
-        // the simulator's own declaration for two bodies
-        let blocks: Vec<KinematicBlock> = crate::sim::kinematic_blocks(2).collect();
+        let blocks: Vec<KinematicBlock> = [0, 13]
+            .iter()
+            .flat_map(|&o| {
+                [
+                    KinematicBlock {
+                        rows: o..o + 3,
+                        driver: o + 3..o + 6,
+                    },
+                    KinematicBlock {
+                        rows: o + 6..o + 10,
+                        driver: o + 10..o + 13,
+                    },
+                ]
+            })
+            .collect();
         let mut jac = Jacobian::default();
         jac.set_structure(live, &[]);
         let n = jac.index.len();

@@ -38,11 +38,9 @@ use events::Watch;
 use history::HistoryRecorder;
 use observe::LineObserverState;
 use recontact::{PairWatch, watched_pairs};
-/// The state layout's kinematic blocks (also what the Rosenbrock-W solve's tests eliminate).
-pub(crate) use state::kinematic_blocks;
 use state::{
-    BODY_SLOTS, BodyStatus, DiscreteState, NodeLine, body_offset, cm_state, mass_properties,
-    node_slot, normalize_quaternions, set_node_slot,
+    BODY_SLOTS, BodyStatus, DiscreteState, NodeLine, body_offset, cm_state, kinematic_blocks,
+    mass_properties, node_slot, normalize_quaternions, set_node_slot,
 };
 
 /// What one call to [`Simulation::advance`] did.
