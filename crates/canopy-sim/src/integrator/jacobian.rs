@@ -485,8 +485,9 @@ fn lu_solve(lu: &[f64], pivots: &[usize], x: &mut [f64]) {
 mod tests {
     use super::*;
 
-    /// Two "bodies" of the simulator's layout (position 3, velocity 3, quaternion 4, rates 3)
-    /// with a few components not live: a Jacobian with the kinematic structure (positions
+    /// Two "bodies" of the simulator's layout (position 3, velocity 3, quaternion 4, rates 3;
+    /// written out here, since the integrator does not import the simulator) with a few
+    /// components not live: a Jacobian with the kinematic structure (positions
     /// driven by velocities, quaternions by themselves and rates) and dense elsewhere.
     fn structured(live: &[(usize, usize)]) -> (Jacobian, Vec<KinematicBlock>) {
         let blocks: Vec<KinematicBlock> = [0, 13]
