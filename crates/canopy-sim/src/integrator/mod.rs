@@ -212,24 +212,23 @@ pub struct Solver {
 impl Solver {
     /// A solver for `n` components with uniform tolerances taken from `method`.
     pub fn new(method: Method, n: usize) -> Self {
-        let (atol, rtol, h) = match method {
-            Method::DormandPrince(a) | Method::RosenbrockW(a) => (a.atol, a.rtol, a.initial_step_s),
-            Method::Rk4 { step_s } => (0.0, 0.0, step_s),
-        };
-        Solver {
+        let mut solver = Solver {
             method,
             k: std::array::from_fn(|_| vec![0.0; n]),
             tmp: vec![0.0; n],
-            atol: vec![atol; n],
-            rtol: vec![rtol; n],
+            atol: vec![0.0; n],
+            rtol: vec![0.0; n],
             live_runs: vec![(0, n)],
             live_count: n,
-            h_next: h,
+            h_next: 0.0,
             dense: DenseStep::new(n),
             jacobian: jacobian::Jacobian::default(),
             kinematics: Vec::new(),
             stats: SolverStats::default(),
-        }
+        };
+        // the uniform tolerances and the first step, as any later switch of method sets them
+        solver.set_method(method);
+        solver
     }
 
     /// Takes the error norm over `live` only (component indices, each below the state size),
@@ -278,10 +277,7 @@ impl Solver {
     /// ones after), from its own initial step.
     pub fn set_method(&mut self, method: Method) {
         self.method = method;
-        let (atol, rtol) = match method {
-            Method::DormandPrince(a) | Method::RosenbrockW(a) => (a.atol, a.rtol),
-            Method::Rk4 { .. } => (0.0, 0.0),
-        };
+        let (atol, rtol) = method.adaptive().map_or((0.0, 0.0), |a| (a.atol, a.rtol));
         self.atol.fill(atol);
         self.rtol.fill(rtol);
         self.reset_step();
