@@ -2,7 +2,8 @@
 //! tolerance and again with rtol and atol 100 times tighter, compared figure by figure. Prints
 //! the worst relative error of every line's peak, snatch and opening loads, and the worst
 //! absolute error of every recontact pair's closest approach (all pairs, and those closer than
-//! 10 m, where a clearance decides anything), with the run that gave each.
+//! 10 m, where a clearance decides anything), and the worst distance between where each body
+//! lands in the two runs, with the run that gave each.
 //!
 //! ```sh
 //! cargo run --release --example accuracy                    # 200 MSL runs, seed 1
@@ -72,6 +73,7 @@ fn compare(
     loads: &mut Worst,
     all: &mut AllErrors,
     gaps: &mut Worst,
+    landings: &mut Worst,
 ) {
     for (x, y) in a.lines.iter().zip(&b.lines) {
         for (what, p, q) in [
@@ -98,6 +100,18 @@ fn compare(
             }
         }
     }
+    // where each body lands: the ground distance between the two runs' touchdown points
+    for (x, y) in a.touchdowns.iter().zip(&b.touchdowns) {
+        let err = (x.downrange_m - y.downrange_m).hypot(x.crossrange_m - y.crossrange_m);
+        note(
+            landings,
+            x.body.clone(),
+            err,
+            run,
+            x.downrange_m,
+            y.downrange_m,
+        );
+    }
 }
 
 fn main() {
@@ -118,14 +132,19 @@ fn main() {
     let campaign = Campaign::new(&source, Some(&disp));
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let start = std::time::Instant::now();
-    type ThreadResult = (Worst, AllErrors, Worst, u64, f64, f64, [usize; 2]);
+    type ThreadResult = (Worst, AllErrors, Worst, Worst, u64, f64, f64, [usize; 2]);
     let results: Vec<ThreadResult> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads as u64)
             .map(|k| {
                 let campaign = &campaign;
                 s.spawn(move || {
-                    let (mut loads, mut all, mut gaps, mut failed) =
-                        (Worst::new(), AllErrors::new(), Worst::new(), 0);
+                    let (mut loads, mut all, mut gaps, mut landings, mut failed) = (
+                        Worst::new(),
+                        AllErrors::new(),
+                        Worst::new(),
+                        Worst::new(),
+                        0,
+                    );
                     let (mut t_shipped, mut t_tight) = (0.0, 0.0);
                     // right-hand-side evaluations, shipped and tight: a cost that no other
                     // load on the machine changes
@@ -143,22 +162,24 @@ fn main() {
                             (Ok(a), Ok(b)) => {
                                 evals[0] += a.rhs_evals;
                                 evals[1] += b.rhs_evals;
-                                compare(i, &a, &b, &mut loads, &mut all, &mut gaps)
+                                compare(i, &a, &b, &mut loads, &mut all, &mut gaps, &mut landings)
                             }
                             _ => failed += 1,
                         }
                     }
-                    (loads, all, gaps, failed, t_shipped, t_tight, evals)
+                    (
+                        loads, all, gaps, landings, failed, t_shipped, t_tight, evals,
+                    )
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    let (mut loads, mut gaps, mut failed, mut t_a, mut t_b) =
-        (Worst::new(), Worst::new(), 0, 0.0, 0.0);
+    let (mut loads, mut gaps, mut landings, mut failed, mut t_a, mut t_b) =
+        (Worst::new(), Worst::new(), Worst::new(), 0, 0.0, 0.0);
     let mut all = AllErrors::new();
     let mut evals = [0usize; 2];
-    for (l, al, g, f, a, b, e) in results {
+    for (l, al, g, d, f, a, b, e) in results {
         for (k, v) in al {
             all.entry(k).or_default().extend(v);
         }
@@ -169,6 +190,9 @@ fn main() {
         }
         for (k, (e, r, x, y)) in g {
             note(&mut gaps, k, e, r, x, y);
+        }
+        for (k, (e, r, x, y)) in d {
+            note(&mut landings, k, e, r, x, y);
         }
         failed += f;
         t_a += a;
@@ -213,6 +237,10 @@ fn main() {
         if k.ends_with("(< 10 m)") && (*e > worst_gap.0 || e.is_nan()) {
             worst_gap = (*e, k.clone());
         }
+    }
+    println!("\nworst distance between the touchdown points (no target; downrange shown):");
+    for (k, (e, r, x, y)) in &landings {
+        println!("  {k:<48} {e:>10.4} m  run {r:>5}  {x:.3} m vs {y:.3} m");
     }
     let mut sorted: Vec<f64> = loads.values().map(|v| v.0).collect();
     sorted.sort_by(f64::total_cmp);

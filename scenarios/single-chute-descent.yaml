@@ -120,19 +120,24 @@ events:
     actions:
       - start_inflation: chute
   # The long descent under the open canopy is integrated by the L-stable ROS34PW2 method: the
-  # riser's stiff mode (~42 rad/s) holds Dormand-Prince to steps of ~0.07 s there, long after
-  # it has damped out. The snatch and the opening (peak at ~0.5 s after line stretch) stay with
-  # Dormand-Prince at the tolerances below. Measured on 200 dispersed runs
+  # riser's stiff mode (~42 rad/s) holds Dormand-Prince to steps of ~0.04 s there, long after
+  # it has damped out. The snatch and the opening (peak ~0.5 s after line stretch, ~0.7 s at the
+  # dispersed fill constant of 11) stay with Dormand-Prince at the tolerances below; the switch
+  # comes 2 s after line stretch, ~3x the slowest dispersed fill time. Velocities take a 3 cm/s
+  # absolute tolerance there: the descent is drag-damped towards its terminal speed, so a
+  # velocity error does not grow, and below it the steps are set by the rates and attitudes.
+  # Measured on 200 dispersed runs
   # (`cargo run --release --example accuracy -- 200 1 tests/data/dispersions-test.yaml`):
   # loads and clearances as accurate as with Dormand-Prince throughout (worst 0.055 % and
-  # 0.011 m against 100x tighter), at a quarter of the right-hand sides; a field left out of
-  # set_integrator takes its default, not the value above
+  # 0.011 m against 100x tighter), touchdown points within 0.024 m, at a fifth of the
+  # right-hand sides; a field left out of set_integrator takes its default, not the value above
   # (docs/scenario-format.md#choosing-the-integrator).
   descent:
     after: line_stretch
-    trigger: {quantity: time_since, event: line_stretch, above: 3.0}
+    trigger: {quantity: time_since, event: line_stretch, above: 2.0}
     actions:
-      - set_integrator: {method: ros34pw2, rtol: 1.0e-7, atol: 1.0e-3, max_step_s: 1.0}
+      - set_integrator: {method: ros34pw2, rtol: 1.0e-7, atol: 1.0e-3, atol_velocity_mps: 3.0e-2,
+                         max_step_s: 1.0}
 
 observers:
   lines:
