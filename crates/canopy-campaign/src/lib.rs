@@ -199,10 +199,11 @@ impl<'a> Campaign<'a> {
             ),
             Ok(applied) => {
                 let values = applied.iter().map(|(_, v)| *v).collect();
-                let built =
-                    self.source.build(&doc).map(|l| l.scenario).map_err(|e| {
-                        format!("invalid dispersed scenario: {}: {}", e.path, e.message)
-                    });
+                let built = self
+                    .source
+                    .build_owned(doc)
+                    .map(|l| l.scenario)
+                    .map_err(|e| format!("invalid dispersed scenario: {}: {}", e.path, e.message));
                 (values, built)
             }
         }

@@ -5,7 +5,8 @@
 //! and altitude are over the reference ellipsoid; local north-east-down (NED) axes follow.
 //! Sources: J2 gravity as in Vallado, *Fundamentals of Astrodynamics*, eq. 8-29; Mars constants
 //! from the IAU/MOLA values in `docs/physics-reference.md#mars-constants`; geodetic conversion by
-//! Heikkinen's closed form (Zhu 1994, IEEE TAES 30(3)).
+//! Bowring's iteration (Survey Review 23(181), 1976), checked against Heikkinen's closed form
+//! (Zhu 1994, IEEE TAES 30(3)).
 //!
 //! The flat planet is east-north-up: `x` east, `y` north, `z` up, altitude `= z`, no rotation.
 
@@ -268,7 +269,6 @@ impl Planet {
     }
 }
 
-/// Heikkinen's closed-form planet-fixed to geodetic conversion.
 /// North-east-down axes of the flat planet (x east, y north, z up).
 const FLAT_NED: Mat3 = Mat3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
 
@@ -283,7 +283,7 @@ fn ned_in_fixed((sl, cl, so, co): LatLonTrig) -> Mat3 {
 
 fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
     let lon = p.y.atan2(p.x);
-    match heikkinen(e, p) {
+    match bowring(e, p) {
         OnAxis(altitude_m) => Geodetic {
             latitude_rad: if p.z >= 0.0 {
                 std::f64::consts::FRAC_PI_2
@@ -295,10 +295,11 @@ fn ecef_to_geodetic(e: &Ellipsoid, p: &Vec3) -> Geodetic {
         },
         OffAxis {
             altitude_m,
-            lat_num,
-            rho,
+            sin_lat,
+            cos_lat,
+            ..
         } => Geodetic {
-            latitude_rad: lat_num.atan2(rho),
+            latitude_rad: sin_lat.atan2(cos_lat),
             longitude_rad: lon,
             altitude_m,
         },
@@ -311,7 +312,7 @@ type LatLonTrig = (f64, f64, f64, f64);
 /// The altitude of planet-fixed `p` and the sines and cosines of its latitude and longitude,
 /// taken from the quantities the angles come from: no trigonometric calls.
 fn ecef_altitude_and_trig(e: &Ellipsoid, p: &Vec3) -> (f64, LatLonTrig) {
-    match heikkinen(e, p) {
+    match bowring(e, p) {
         OnAxis(altitude_m) => {
             let (so, co) = p.y.atan2(p.x).sin_cos();
             let sl = if p.z >= 0.0 { 1.0 } else { -1.0 };
@@ -319,33 +320,42 @@ fn ecef_altitude_and_trig(e: &Ellipsoid, p: &Vec3) -> (f64, LatLonTrig) {
         }
         OffAxis {
             altitude_m,
-            lat_num,
+            sin_lat,
+            cos_lat,
             rho,
-        } => {
-            let hyp = lat_num.hypot(rho);
-            (altitude_m, (lat_num / hyp, rho / hyp, p.y / rho, p.x / rho))
-        }
+        } => (altitude_m, (sin_lat, cos_lat, p.y / rho, p.x / rho)),
     }
 }
 
-/// What Heikkinen's closed form gives: the altitude, and the arguments of the latitude's
-/// arctangent.
-enum Heikkinen {
+/// What the geodetic conversion gives: the altitude, and off the spin axis the latitude's sine
+/// and cosine and the distance from the axis.
+enum Conversion {
     /// Within a millimetre of the spin axis (no longitude to speak of).
     OnAxis(f64),
     OffAxis {
         altitude_m: f64,
-        /// tan φ = lat_num / rho.
-        lat_num: f64,
+        sin_lat: f64,
+        cos_lat: f64,
         /// Distance from the spin axis, m.
         rho: f64,
     },
 }
-use Heikkinen::{OffAxis, OnAxis};
+use Conversion::{OffAxis, OnAxis};
 
-/// Heikkinen's exact closed-form conversion from planet-fixed position to geodetic altitude
-/// (as given by Zhu, IEEE Trans. Aerosp. Electron. Syst. 30(3), 1994).
-fn heikkinen(e: &Ellipsoid, p: &Vec3) -> Heikkinen {
+/// `(y, x) / |(y, x)|`: the sine and cosine of the angle `atan2(y, x)`, without calling it.
+fn unit(y: f64, x: f64) -> (f64, f64) {
+    let inv = 1.0 / (y * y + x * x).sqrt();
+    (y * inv, x * inv)
+}
+
+/// Geodetic latitude and altitude of planet-fixed `p` by Bowring's iteration (Bowring, Survey
+/// Review 23(181), 1976), two passes from his starting point, with square roots only (the
+/// equations of motion call this for every body at every evaluation; Heikkinen's closed form
+/// needs a cube root besides). For a Mars-sized ellipsoid two passes agree with that closed
+/// form to 1e-15 rad in latitude from -10 to 1000 km altitude, where one pass leaves 4e-10 rad
+/// at 125 km (the test below checks it). The altitude, `ρ cos φ + z sin φ - a √(1 - e² sin² φ)`,
+/// is stationary in φ, so its error is second order in the latitude's.
+fn bowring(e: &Ellipsoid, p: &Vec3) -> Conversion {
     let a = e.equatorial_radius_m;
     let b = e.polar_radius_m;
     let e2 = e.e2();
@@ -355,26 +365,16 @@ fn heikkinen(e: &Ellipsoid, p: &Vec3) -> Heikkinen {
         return OnAxis(p.z.abs() - b);
     }
     let z = p.z;
-    let f = 54.0 * b * b * z * z;
-    let g = rho * rho + (1.0 - e2) * z * z - e2 * (a * a - b * b);
-    let c = e2 * e2 * f * rho * rho / (g * g * g);
-    let s = (1.0 + c + (c * c + 2.0 * c).sqrt()).cbrt();
-    let k = s + 1.0 + 1.0 / s;
-    let pp = f / (3.0 * k * k * g * g);
-    let q = (1.0 + 2.0 * e2 * e2 * pp).sqrt();
-    let r0 = -pp * e2 * rho / (1.0 + q)
-        + (0.5 * a * a * (1.0 + 1.0 / q)
-            - pp * (1.0 - e2) * z * z / (q * (1.0 + q))
-            - 0.5 * pp * rho * rho)
-            .max(0.0)
-            .sqrt();
-    let t = rho - e2 * r0;
-    let u = (t * t + z * z).sqrt();
-    let v = (t * t + (1.0 - e2) * z * z).sqrt();
-    let z0 = b * b * z / (a * v);
+    // latitude from the parametric (reduced) latitude β, tan φ = (z + e'² b sin³β) /
+    // (ρ - e² a cos³β); β starts at tan β = a z / (b ρ) and then follows tan β = (b / a) tan φ
+    let latitude =
+        |(sb, cb): (f64, f64)| unit(z + ep2 * b * sb * sb * sb, rho - e2 * a * cb * cb * cb);
+    let (s1, c1) = latitude(unit(a * z, b * rho));
+    let (sin_lat, cos_lat) = latitude(unit(b * s1, a * c1));
     OffAxis {
-        altitude_m: u * (1.0 - b * b / (a * v)),
-        lat_num: z + ep2 * z0,
+        altitude_m: rho * cos_lat + z * sin_lat - a * (1.0 - e2 * sin_lat * sin_lat).sqrt(),
+        sin_lat,
+        cos_lat,
         rho,
     }
 }
@@ -399,6 +399,69 @@ mod tests {
             longitude_rad: lon,
             altitude_m: alt,
         })
+    }
+
+    /// Heikkinen's exact closed-form conversion from planet-fixed position to geodetic latitude
+    /// and altitude (as given by Zhu, IEEE Trans. Aerosp. Electron. Syst. 30(3), 1994), off the
+    /// spin axis: the independent reference for [`bowring`].
+    fn heikkinen(e: &Ellipsoid, p: &Vec3) -> (f64, f64) {
+        let a = e.equatorial_radius_m;
+        let b = e.polar_radius_m;
+        let e2 = e.e2();
+        let ep2 = (a * a) / (b * b) - 1.0;
+        let rho = (p.x * p.x + p.y * p.y).sqrt();
+        let z = p.z;
+        let f = 54.0 * b * b * z * z;
+        let g = rho * rho + (1.0 - e2) * z * z - e2 * (a * a - b * b);
+        let c = e2 * e2 * f * rho * rho / (g * g * g);
+        let s = (1.0 + c + (c * c + 2.0 * c).sqrt()).cbrt();
+        let k = s + 1.0 + 1.0 / s;
+        let pp = f / (3.0 * k * k * g * g);
+        let q = (1.0 + 2.0 * e2 * e2 * pp).sqrt();
+        let r0 = -pp * e2 * rho / (1.0 + q)
+            + (0.5 * a * a * (1.0 + 1.0 / q)
+                - pp * (1.0 - e2) * z * z / (q * (1.0 + q))
+                - 0.5 * pp * rho * rho)
+                .max(0.0)
+                .sqrt();
+        let t = rho - e2 * r0;
+        let u = (t * t + z * z).sqrt();
+        let v = (t * t + (1.0 - e2) * z * z).sqrt();
+        let z0 = b * b * z / (a * v);
+        ((z + ep2 * z0).atan2(rho), u * (1.0 - b * b / (a * v)))
+    }
+
+    #[test]
+    fn bowring_two_passes_match_heikkinens_closed_form() {
+        let e = Ellipsoid::mars();
+        let planet = Planet::mars(0.0);
+        let mut worst = (0.0f64, 0.0f64);
+        for altitude_m in [-10e3, 0.0, 10e3, 50e3, 125e3, 200e3, 1000e3] {
+            for i in 0..=180 {
+                let latitude_rad = (i as f64 - 90.0).to_radians() * 0.9995;
+                let g = Geodetic {
+                    latitude_rad,
+                    longitude_rad: 0.7,
+                    altitude_m,
+                };
+                let p =
+                    planet.fixed_to_inertial(0.0).transpose() * planet.inertial_position(0.0, &g);
+                let (lat, alt) = heikkinen(&e, &p);
+                let OffAxis {
+                    altitude_m: h,
+                    sin_lat,
+                    cos_lat,
+                    ..
+                } = bowring(&e, &p)
+                else {
+                    panic!("off the axis")
+                };
+                worst.0 = worst.0.max((sin_lat.atan2(cos_lat) - lat).abs());
+                worst.1 = worst.1.max((h - alt).abs());
+            }
+        }
+        // latitudes to a few ulps of 1.6 rad; altitudes to the rounding of a 3.4e6 m radius
+        assert!(worst.0 < 1e-15 && worst.1 < 1e-8, "{worst:?}");
     }
 
     #[test]

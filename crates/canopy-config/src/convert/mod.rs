@@ -136,9 +136,9 @@ impl Ctx<'_> {
         self.err(path, e.to_string())
     }
 
-    /// The scenario file and the tables read so far, as (path as named, SHA-256), the tables
-    /// sorted by path.
-    fn inputs(&self, file: &Path, text: &str) -> Vec<(String, String)> {
+    /// The scenario file (its text's SHA-256 given) and the tables read so far, as (path as
+    /// named, SHA-256), the tables sorted by path.
+    fn inputs(&self, file: &Path, text_sha256: &str) -> Vec<(String, String)> {
         let name = file
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -149,7 +149,7 @@ impl Ctx<'_> {
             .filter_map(|(n, e)| e.as_ref().ok().map(|(_, t)| (n.clone(), t.sha256.clone())))
             .collect();
         tables.sort();
-        std::iter::once((name, canopy_summary::sha256_hex(text)))
+        std::iter::once((name, text_sha256.to_string()))
             .chain(tables)
             .collect()
     }
@@ -190,6 +190,8 @@ pub struct ScenarioSource {
     pub text: String,
     /// Its YAML document.
     pub document: serde_yaml::Value,
+    /// SHA-256 of `text`, hashed once rather than for every dispersed variant.
+    text_sha256: String,
     index: PathIndex,
     csv: CsvCache,
     base: LoadedScenario,
@@ -218,7 +220,8 @@ impl ScenarioSource {
         let serde_err = |e| crate::yaml_error_indexed(file, e, &index);
         let raw: RawScenario = serde_yaml::from_str(text).map_err(serde_err)?;
         let document: serde_yaml::Value = serde_yaml::from_str(text).map_err(serde_err)?;
-        let mut base = finish(&ctx, &raw, file, text)?;
+        let text_sha256 = canopy_summary::sha256_hex(text);
+        let mut base = finish(&ctx, &raw, file, text, &text_sha256)?;
         let reference = match &base.scenario.guidance {
             Some(_) => Some(std::sync::Arc::new(
                 build_reference(&base.scenario).map_err(|e| {
@@ -236,6 +239,7 @@ impl ScenarioSource {
             file: file.to_path_buf(),
             text: text.to_string(),
             document,
+            text_sha256,
             index,
             csv,
             base,
@@ -250,6 +254,12 @@ impl ScenarioSource {
     /// Builds and validates the scenario from a modified copy of [`Self::document`]; errors name
     /// the field and where it sits in the original file.
     pub fn build(&self, document: &serde_yaml::Value) -> ConfigResult<LoadedScenario> {
+        self.build_owned(document.clone())
+    }
+
+    /// [`Self::build`] from a document the caller gives up (a campaign's dispersed copy), so
+    /// that it is not copied again.
+    pub fn build_owned(&self, document: serde_yaml::Value) -> ConfigResult<LoadedScenario> {
         let dir = self
             .file
             .parent()
@@ -262,8 +272,8 @@ impl ScenarioSource {
             csv: &self.csv,
         };
         let raw: RawScenario =
-            serde_yaml::from_value(document.clone()).map_err(|e| ctx.err("", e.to_string()))?;
-        let mut out = finish(&ctx, &raw, &self.file, &self.text)?;
+            serde_yaml::from_value(document).map_err(|e| ctx.err("", e.to_string()))?;
+        let mut out = finish(&ctx, &raw, &self.file, &self.text, &self.text_sha256)?;
         attach(&mut out.scenario, &self.reference);
         Ok(out)
     }
@@ -277,7 +287,13 @@ fn attach(scenario: &mut Scenario, reference: &Option<std::sync::Arc<EtpcTable>>
     }
 }
 
-fn finish(ctx: &Ctx, raw: &RawScenario, file: &Path, text: &str) -> ConfigResult<LoadedScenario> {
+fn finish(
+    ctx: &Ctx,
+    raw: &RawScenario,
+    file: &Path,
+    text: &str,
+    text_sha256: &str,
+) -> ConfigResult<LoadedScenario> {
     let scenario = convert(ctx, raw)?;
     scenario
         .validate()
@@ -290,7 +306,7 @@ fn finish(ctx: &Ctx, raw: &RawScenario, file: &Path, text: &str) -> ConfigResult
         report,
         file: file.to_path_buf(),
         text: text.to_string(),
-        inputs: ctx.inputs(file, text),
+        inputs: ctx.inputs(file, text_sha256),
     })
 }
 
