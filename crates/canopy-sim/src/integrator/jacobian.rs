@@ -39,10 +39,13 @@ struct Block {
     /// Rows (m) and driver components (c).
     m: usize,
     c: usize,
-    /// Its rows, as local indices (into `index`).
+    /// Its rows, as local indices (into `index`, the Jacobian's order).
     rows: [usize; MAX_BLOCK],
-    /// Its driver, as positions in `reduced`.
-    driver: [usize; MAX_BLOCK],
+    /// Its rows, as indices into the full state (the solve's order).
+    rows_full: [usize; MAX_BLOCK],
+    /// Where its driver starts in `reduced`: a driver is a run of consecutive live components
+    /// none of which is eliminated, so its positions there are consecutive too.
+    driver: usize,
     /// Where its rows start among all blocks' rows (the columns of `coupling`).
     first: usize,
     /// `W_KK⁻¹`, m x m row-major.
@@ -60,6 +63,8 @@ pub(super) struct Jacobian {
     pub(super) matrix: Vec<f64>,
     /// Local indices of the components not eliminated, in order: the rows and columns of `S`.
     reduced: Vec<usize>,
+    /// The same components as indices into the full state.
+    reduced_full: Vec<usize>,
     blocks: Vec<Block>,
     /// Every block's rows, in block order (local indices).
     block_rows: Vec<usize>,
@@ -82,9 +87,8 @@ pub(super) struct Jacobian {
     /// A state component whose perturbation gave a non-finite derivative, if the last
     /// Jacobian met one: no smaller step can help that.
     pub(super) non_finite: Option<usize>,
-    /// Work vectors for the solves: the gathered right-hand side, each block row's
-    /// `W_KK⁻¹ b_K`, and the reduced system's right-hand side and solution.
-    x: Vec<f64>,
+    /// Work vectors for the solves: each block row's `W_KK⁻¹ b_K`, and the reduced system's
+    /// right-hand side and solution.
     block_start: Vec<f64>,
     reduced_x: Vec<f64>,
 }
@@ -167,6 +171,9 @@ impl Jacobian {
         }
         self.reduced.clear();
         self.reduced.extend((0..n).filter(|&l| !eliminated[l]));
+        self.reduced_full.clear();
+        self.reduced_full
+            .extend(self.reduced.iter().map(|&l| self.index[l]));
         let mut position = vec![usize::MAX; n];
         for (p, &l) in self.reduced.iter().enumerate() {
             position[l] = p;
@@ -180,12 +187,18 @@ impl Jacobian {
                 first: self.block_rows.len(),
                 ..Block::default()
             };
-            for (slot, i) in b.rows.iter_mut().zip(k.rows.clone()) {
-                *slot = local(i).expect("live");
+            for (r, i) in k.rows.clone().enumerate() {
+                b.rows[r] = local(i).expect("live");
+                b.rows_full[r] = i;
             }
-            for (slot, i) in b.driver.iter_mut().zip(k.driver.clone()) {
-                *slot = position[local(i).expect("live")];
-            }
+            b.driver = position[local(k.driver.start).expect("live")];
+            debug_assert!(
+                k.driver
+                    .clone()
+                    .enumerate()
+                    .all(|(c, i)| position[local(i).expect("live")] == b.driver + c),
+                "a driver's components are consecutive in the reduced system"
+            );
             self.block_rows.extend_from_slice(&b.rows[..b.m]);
             self.blocks.push(b);
         }
@@ -254,26 +267,23 @@ impl Jacobian {
         ok
     }
 
-    /// Solves `W x = b` for the live components, `b` gathered from `full` and `x` written
-    /// back into it.
+    /// Solves `W x = b` for the live components, `b` read from `full` and `x` written back
+    /// into it (the other components are left as they are).
     pub(super) fn solve(&mut self, full: &mut [f64]) {
         let nk = self.block_rows.len();
-        let x = &mut self.x;
-        x.clear();
-        x.extend(self.index.iter().map(|&i| full[i]));
         // each block's part with its driver at rest: W_KK⁻¹ b_K
         for b in &self.blocks {
             let start = &mut self.block_start[b.first..b.first + b.m];
             match b.m {
-                3 => block_start(b, 3, x, start),
-                4 => block_start(b, 4, x, start),
-                m => block_start(b, m, x, start),
+                3 => block_start(b, 3, full, start),
+                4 => block_start(b, 4, full, start),
+                m => block_start(b, m, full, start),
             }
         }
         // the reduced right-hand side b_Q - W_QK W_KK⁻¹ b_K = b_Q + J_QK W_KK⁻¹ b_K
         let xq = &mut self.reduced_x;
         xq.clear();
-        xq.extend(self.reduced.iter().map(|&qi| x[qi]));
+        xq.extend(self.reduced_full.iter().map(|&i| full[i]));
         if nk > 0 {
             for (v, j_qk) in xq.iter_mut().zip(self.coupling.chunks_exact(nk)) {
                 *v += j_qk
@@ -284,19 +294,16 @@ impl Jacobian {
             }
         }
         lu_solve(&self.lu, &self.pivots, xq);
-        for (&qi, &v) in self.reduced.iter().zip(xq.iter()) {
-            x[qi] = v;
+        for (&i, &v) in self.reduced_full.iter().zip(xq.iter()) {
+            full[i] = v;
         }
         for b in &self.blocks {
             let start = &self.block_start[b.first..b.first + b.m];
             match (b.m, b.c) {
-                (3, 3) => block_back(b, 3, 3, start, xq, x),
-                (4, 3) => block_back(b, 4, 3, start, xq, x),
-                (m, c) => block_back(b, m, c, start, xq, x),
+                (3, 3) => block_back(b, 3, 3, start, xq, full),
+                (4, 3) => block_back(b, 4, 3, start, xq, full),
+                (m, c) => block_back(b, m, c, start, xq, full),
             }
-        }
-        for (&i, &v) in self.index.iter().zip(x.iter()) {
-            full[i] = v;
         }
     }
 }
@@ -334,7 +341,7 @@ impl BlockFactor<'_> {
         for k in 0..m {
             let row = &j[b.rows[k] * n..(b.rows[k] + 1) * n];
             for col in 0..c {
-                j_kd[k * c + col] = row[self.reduced[b.driver[col]]];
+                j_kd[k * c + col] = row[self.reduced[b.driver + col]];
             }
         }
         for r in 0..m {
@@ -351,41 +358,47 @@ impl BlockFactor<'_> {
             .chunks_exact_mut(nq)
             .zip(self.coupling.chunks_exact(self.nk))
         {
-            for r in 0..m {
-                let v = j_qk[b.first + r];
-                if v != 0.0 {
-                    for col in 0..c {
-                        s_row[b.driver[col]] -= v * b.gain[r * c + col];
-                    }
+            let j_qk = &j_qk[b.first..b.first + m];
+            let s_driver = &mut s_row[b.driver..b.driver + c];
+            for (col, s) in s_driver.iter_mut().enumerate() {
+                let mut sum = 0.0;
+                for (r, v) in j_qk.iter().enumerate() {
+                    sum += v * b.gain[r * c + col];
                 }
+                *s -= sum;
             }
         }
         true
     }
 }
 
-/// `start = W_KK⁻¹ b_K` for block `b` (`m` rows), `b` read from the gathered `x`.
+/// `start = W_KK⁻¹ b_K` for block `b` (`m` rows), `b` read from the full vector.
 #[inline(always)]
-fn block_start(b: &Block, m: usize, x: &[f64], start: &mut [f64]) {
+fn block_start(b: &Block, m: usize, full: &[f64], start: &mut [f64]) {
+    let mut b_k = [0.0; MAX_BLOCK];
+    for (slot, &i) in b_k.iter_mut().zip(&b.rows_full[..m]) {
+        *slot = full[i];
+    }
     for (r, out) in start.iter_mut().enumerate().take(m) {
         let mut sum = 0.0;
-        for k in 0..m {
-            sum += b.inverse[r * m + k] * x[b.rows[k]];
+        for (k, v) in b_k.iter().enumerate().take(m) {
+            sum += b.inverse[r * m + k] * v;
         }
         *out = sum;
     }
 }
 
 /// `x_K = start + gain x_D` for block `b` (`m` rows, `c` driver components), `x_D` read from
-/// the reduced solution `xq`.
+/// the reduced solution `xq`, `x_K` written into the full vector.
 #[inline(always)]
-fn block_back(b: &Block, m: usize, c: usize, start: &[f64], xq: &[f64], x: &mut [f64]) {
+fn block_back(b: &Block, m: usize, c: usize, start: &[f64], xq: &[f64], full: &mut [f64]) {
+    let x_d = &xq[b.driver..b.driver + c];
     for r in 0..m {
         let mut moved = 0.0;
-        for col in 0..c {
-            moved += b.gain[r * c + col] * xq[b.driver[col]];
+        for (col, v) in x_d.iter().enumerate() {
+            moved += b.gain[r * c + col] * v;
         }
-        x[b.rows[r]] = start[r] + moved;
+        full[b.rows_full[r]] = start[r] + moved;
     }
 }
 
