@@ -60,9 +60,8 @@ fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     0.5 * (a + b)
 }
 
-#[test]
-fn snatch_peak_and_rebound_match_the_damped_oscillator() {
-    let osc = Oscillator::new();
+/// The two masses and their line, the canopy 1 m from the vehicle and leaving at `V0`.
+fn two_masses_on_a_riser() -> (Scenario, LineId) {
     let mut sc = flat_vacuum(0.0);
     let pv = sc.add_part(part("vehicle", M1, Vec3::zeros(), [1.0, 1.0, 1.0]));
     let pc = sc.add_part(part("canopy", M2, Vec3::zeros(), [1.0, 1.0, 1.0]));
@@ -95,6 +94,13 @@ fn snatch_peak_and_rebound_match_the_damped_oscillator() {
         },
         connected: true,
     });
+    (sc, line)
+}
+
+#[test]
+fn snatch_peak_and_rebound_match_the_damped_oscillator() {
+    let osc = Oscillator::new();
+    let (mut sc, line) = two_masses_on_a_riser();
     let stretch = sc.add_event(EventSpec {
         name: "line_stretch".into(),
         trigger: Trigger {
@@ -147,4 +153,46 @@ fn snatch_peak_and_rebound_match_the_damped_oscillator() {
         "rebound {} m/s vs analytic {rebound} m/s",
         -rel_v
     );
+}
+
+/// The instants the riser goes taut and slack are located as step boundaries at the tutorial's
+/// ordinary tolerances (rtol 1e-7, atol 1e-6): taut within the event tolerance (1e-9 s) of
+/// the exact instant (free flight before it), slack within 1e-7 s (the zero of the step's
+/// interpolant, itself accurate to the tolerance: 4.5e-8 s off here). No step straddles the
+/// kink of the tension-only law: no more than 2 rejected steps in the whole run, and the
+/// rebound speed within 1e-5 relative (5.6e-6 here: the global error of the half period at
+/// these tolerances).
+#[test]
+fn the_riser_going_taut_and_slack_are_located_at_ordinary_tolerances() {
+    let osc = Oscillator::new();
+    let (mut sc, line) = two_masses_on_a_riser();
+    sc.method = dopri(1e-7, 1e-6, 0.5);
+    let t_ls = (L0 - D0) / V0;
+    let dtdt = |t: f64| (osc.tension(t + 1e-7) - osc.tension(t - 1e-7)) / 2e-7;
+    let t_pk = bisect(dtdt, 1e-6, 0.5 * std::f64::consts::PI / osc.wd);
+    let t_slack = t_ls + bisect(|t| osc.tension(t), t_pk, std::f64::consts::PI / osc.wd);
+    let mut sim = Simulation::new(sc).unwrap();
+    let mut points = vec![sim.time_s()];
+    while sim.time_s() < t_slack + 1.0 {
+        sim.advance().expect("run failed");
+        points.push(sim.time_s());
+        assert!(sim.line_tension(line) >= 0.0, "a line never pushes");
+    }
+    let nearest = |t: f64| {
+        points
+            .iter()
+            .map(|p| (p - t).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(nearest(t_ls) < 1e-9, "taut {} s off", nearest(t_ls));
+    assert!(nearest(t_slack) < 1e-7, "slack {} s off", nearest(t_slack));
+    let rel_v = sim.body_state(BodyId(1)).1.x - sim.body_state(BodyId(0)).1.x;
+    let rebound = -osc.xdot(t_slack - t_ls);
+    assert!(
+        rel(-rel_v, rebound) < 1e-5,
+        "rebound {} m/s vs analytic {rebound} m/s",
+        -rel_v
+    );
+    let rejected = sim.solver_stats().rejected;
+    assert!(rejected <= 2, "{rejected} rejected steps");
 }

@@ -39,6 +39,23 @@ impl TensionLaw {
         (k * e_m + c * e_dot_mps).max(0.0)
     }
 
+    /// The law without its slack clamp, `k e + c ė` at any extension: a line held taut
+    /// between two located crossings ([`TensionLaw::pull`]) follows it smoothly across them,
+    /// so that no step straddles the kink of `max(0, ..)`.
+    pub fn taut_tension(&self, e_m: f64, e_dot_mps: f64, l0_m: f64) -> f64 {
+        let (k, c) = self.coefficients(e_m, e_dot_mps, l0_m);
+        k * e_m + c * e_dot_mps
+    }
+
+    /// `k e + c min(ė, 0)`, N: positive exactly where [`TensionLaw::tension`] is (with `k > 0`
+    /// and `c >= 0`: a stretching line pulls once `e > 0`, a shortening one while its spring
+    /// outweighs its damper), and continuous across both ways of going slack, so its zero is
+    /// the instant to locate.
+    pub fn pull(&self, e_m: f64, e_dot_mps: f64, l0_m: f64) -> f64 {
+        let (k, c) = self.coefficients(e_m, e_dot_mps, l0_m);
+        k * e_m + c * e_dot_mps.min(0.0)
+    }
+
     /// Stiffness and damping in effect at this extension and rate.
     pub fn coefficients(&self, e_m: f64, e_dot_mps: f64, l0_m: f64) -> (f64, f64) {
         match self {

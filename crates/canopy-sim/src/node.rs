@@ -29,7 +29,7 @@
 //! anyway. Placing stowed nodes by Newton at every evaluation of an entry cost a quarter of an
 //! MSL run; where it leaves them (on the edge of their slack region) is no better a convention.
 //! Since those far ends are fixed in the body, the centroid and the lines' extensions are found
-//! once per discrete change (`sim::dynamics::stowed_node`), not at every evaluation (7 % of an
+//! once per discrete change (`sim::state::stowed_node`), not at every evaluation (7 % of an
 //! MSL run's instructions).
 //!
 //! The net force on the node is zero (momentum is conserved) and no fake node mass makes the

@@ -2,7 +2,7 @@
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
 use super::state::{
-    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, StowedNode, body_offset, node_slot,
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, body_offset, far_ends, node_slot,
 };
 use crate::aero::AeroModel;
 use crate::control;
@@ -91,6 +91,9 @@ pub(crate) struct LineEval {
     /// Attach-point distance minus unstretched length, m.
     pub extension_m: f64,
     pub tension_n: f64,
+    /// The law's pull ([`crate::line::TensionLaw::pull`]), N, whatever the line's held mode:
+    /// the watched function of a line between two bodies.
+    pub pull_n: f64,
 }
 
 /// What one evaluation computes beyond the derivative; read by events, observers and the
@@ -320,6 +323,7 @@ fn place_node(
                 present: true,
                 extension_m,
                 tension_n: 0.0,
+                pull_n: 0.0,
             };
         }
         return;
@@ -364,83 +368,6 @@ fn place_node(
     eval.node_ends = ends;
 }
 
-/// The connected lines at node `ni`, each with its far end (the one not at the node).
-fn far_ends<'a>(
-    scenario: &'a Scenario,
-    discrete: &'a DiscreteState,
-    ni: usize,
-) -> impl Iterator<Item = (usize, &'a Endpoint)> + 'a {
-    discrete.node_lines[ni]
-        .iter()
-        .filter(|nl| discrete.line_connected[nl.line])
-        .map(|nl| {
-            let l = &scenario.lines[nl.line];
-            (nl.line, if nl.node_is_end_a { &l.b } else { &l.a })
-        })
-}
-
-/// Node `ni` as stowed in one body ([`StowedNode`]), if its connected lines with a far end on
-/// an active body all end on one body and are all slack at the centroid of those ends.
-pub(crate) fn stowed_node(
-    scenario: &Scenario,
-    discrete: &DiscreteState,
-    ni: usize,
-) -> Option<StowedNode> {
-    let mut body = None;
-    // far ends in the body's structural frame, and their lines
-    let mut ends: Vec<(usize, Vec3)> = Vec::new();
-    for (line, far) in far_ends(scenario, discrete, ni) {
-        match far {
-            Endpoint::Node(_) => return None,
-            Endpoint::Part { part, point_m } => {
-                let Some(b) = discrete.owner[part.0].map(|b| b.0) else {
-                    continue;
-                };
-                let status = &discrete.bodies[b];
-                if !status.active {
-                    continue;
-                }
-                if body.is_some_and(|other| other != b) {
-                    return None;
-                }
-                body = Some(b);
-                let arm = if scenario.bodies[b].dof == Dof::Three {
-                    Vec3::zeros()
-                } else {
-                    point_m - status.cm_m
-                };
-                ends.push((line, arm));
-            }
-        }
-    }
-    let body = body?;
-    let (arm_m, lines) = slack_centroid(&scenario.lines, &ends)?;
-    Some(StowedNode { body, arm_m, lines })
-}
-
-/// The centroid of the far ends `ends` (each a line and its end's position), with each line's
-/// extension there, if every line is slack there (no further from its far end than its
-/// unstretched length).
-fn slack_centroid(
-    lines: &[crate::scenario::LineSpec],
-    ends: &[(usize, Vec3)],
-) -> Option<(Vec3, Vec<(usize, f64)>)> {
-    let centroid = ends.iter().map(|(_, p)| p).sum::<Vec3>() / ends.len() as f64;
-    let extensions: Vec<(usize, f64)> = ends
-        .iter()
-        .map(|(line, p)| {
-            (
-                *line,
-                (p - centroid).norm() - lines[*line].unstretched_length_m,
-            )
-        })
-        .collect();
-    extensions
-        .iter()
-        .all(|(_, e)| *e <= 0.0)
-        .then_some((centroid, extensions))
-}
-
 /// Line `li`'s tension, its direction from end a to end b, and what its ends are attached to;
 /// none if an end's body does not fly.
 fn line_tension(
@@ -461,8 +388,14 @@ fn line_tension(
     let u = if d > 0.0 { dv / d } else { Vec3::zeros() };
     let ext = d - l.unstretched_length_m;
     let rate = u.dot(&(b.velocity - a.velocity));
+    let l0 = l.unstretched_length_m;
     let tension = if discrete.line_connected[li] {
-        l.law.tension(ext, rate, l.unstretched_length_m)
+        match discrete.line_taut[li] {
+            // held until the located crossing of its pull: smooth inside every step
+            Some(true) => l.law.taut_tension(ext, rate, l0),
+            Some(false) => 0.0,
+            None => l.law.tension(ext, rate, l0),
+        }
     } else {
         0.0
     };
@@ -470,6 +403,7 @@ fn line_tension(
         present: true,
         extension_m: ext,
         tension_n: tension,
+        pull_n: l.law.pull(ext, rate, l0),
     };
     Some((tension, u, a.attached, b.attached))
 }
@@ -649,45 +583,5 @@ pub(crate) struct Dynamics<'a> {
 impl OdeSystem for Dynamics<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         evaluate(self.scenario, self.discrete, t, y, dy, self.eval);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::line::TensionLaw;
-    use crate::scenario::{LineSpec, NodeId};
-
-    fn line(length_m: f64) -> LineSpec {
-        LineSpec {
-            name: "l".into(),
-            a: Endpoint::Node(NodeId(0)),
-            b: Endpoint::Node(NodeId(0)),
-            unstretched_length_m: length_m,
-            law: TensionLaw::Linear {
-                stiffness_n_per_m: 1000.0,
-                damping_n_s_per_m: 10.0,
-            },
-            connected: true,
-        }
-    }
-
-    fn end(line: usize, x: f64, y: f64) -> (usize, Vec3) {
-        (line, Vec3::new(x, y, 0.0))
-    }
-
-    #[test]
-    fn a_stowed_node_sits_at_its_ends_centroid_only_where_every_line_is_slack_there() {
-        let lines = vec![line(2.0), line(2.0), line(1.0)];
-        // ends 1.5 m either side of the centroid and one on it: every line slack there, by
-        // 0.5, 0.5 and 1 m
-        let ends = [end(0, -1.5, 0.0), end(1, 1.5, 0.0), end(2, 0.0, 0.0)];
-        assert_eq!(
-            slack_centroid(&lines, &ends),
-            Some((Vec3::zeros(), vec![(0, -0.5), (1, -0.5), (2, -1.0)]))
-        );
-        // a 1 m line whose end is 2 m from the centroid would be taut: Newton's job
-        let ends = [end(0, -1.0, 0.0), end(1, 1.0, 0.0), end(2, 0.0, 3.0)];
-        assert_eq!(slack_centroid(&lines, &ends), None);
     }
 }

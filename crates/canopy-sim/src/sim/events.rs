@@ -23,6 +23,9 @@ pub(crate) enum Watch {
     Touchdown(usize),
     /// A parachute reaching full open (ends its inflation; fires nothing).
     InflationDone(usize),
+    /// The line with this index, between two bodies, going taut or slack: its pull crossing
+    /// zero (fires nothing; the line's held mode follows the state, `settle_line_modes`).
+    LineTaut(usize),
 }
 
 impl Simulation {
@@ -36,6 +39,10 @@ impl Simulation {
             Watch::InflationDone(b) => {
                 let start = self.discrete.bodies[b].inflation?;
                 Some(t - start.full_open_time_s())
+            }
+            Watch::LineTaut(l) => {
+                let line = &eval.lines[l];
+                (line.present && self.discrete.line_connected[l]).then_some(line.pull_n)
             }
             Watch::Event(e) => {
                 let threshold = self.discrete.event_threshold[e];
@@ -86,6 +93,14 @@ impl Simulation {
         match watch {
             Watch::Touchdown(_) => g <= 0.0,
             Watch::InflationDone(_) => g >= 0.0,
+            // held taut: met once it no longer pulls; held slack: once it does
+            Watch::LineTaut(l) => {
+                if self.discrete.line_taut[l] == Some(true) {
+                    g <= 0.0
+                } else {
+                    g > 0.0
+                }
+            }
             Watch::Event(e) => fires(self.scenario.events[e].trigger.direction, g),
             Watch::EventBackup(e) => self.scenario.events[e]
                 .backup
@@ -121,7 +136,32 @@ impl Simulation {
                 w.push(Watch::InflationDone(bi));
             }
         }
+        for (li, mode) in self.discrete.line_taut.iter().enumerate() {
+            if mode.is_some() && self.discrete.line_connected[li] {
+                w.push(Watch::LineTaut(li));
+            }
+        }
         w
+    }
+
+    /// Holds every line between two bodies taut where it pulls now and slack where it does
+    /// not, from the last evaluation; true if any changed. A line whose pull crosses zero is
+    /// located like an event and settled here, so that no step has the slack clamp's kink
+    /// inside it (Dormand-Prince steps across one are rejected again and again; across a line
+    /// going taut the tension jumps by `c ė`).
+    pub(super) fn settle_line_modes(&mut self) -> bool {
+        let mut changed = false;
+        for (li, mode) in self.discrete.line_taut.iter_mut().enumerate() {
+            if let Some(taut) = mode {
+                let line = &self.eval.lines[li];
+                let pulls = line.present && line.pull_n > 0.0;
+                if *taut != pulls {
+                    *taut = pulls;
+                    changed = true;
+                }
+            }
+        }
+        changed
     }
 
     /// After a state change: fires every condition that now holds but did not before (or is
@@ -158,6 +198,9 @@ impl Simulation {
                     }
                     self.refresh_stowed_nodes();
                     self.refresh_derivative();
+                    if self.settle_line_modes() {
+                        self.refresh_derivative();
+                    }
                     self.check_nodes()?;
                     self.refresh_live();
                     self.solver.reset_step();
@@ -182,7 +225,7 @@ impl Simulation {
 
     fn fire(&mut self, watch: Watch) -> Result<Option<String>, SimError> {
         match watch {
-            Watch::InflationDone(_) => Ok(None),
+            Watch::InflationDone(_) | Watch::LineTaut(_) => Ok(None),
             Watch::Touchdown(b) => {
                 self.land(b);
                 Ok(None)

@@ -171,6 +171,15 @@ impl Simulation {
             bodies,
             owner,
             line_connected: scenario.lines.iter().map(|l| l.connected).collect(),
+            // each held slack until the first evaluation tells (`settle_line_modes`)
+            line_taut: scenario
+                .lines
+                .iter()
+                .map(|l| {
+                    let node = |e: &Endpoint| matches!(e, Endpoint::Node(_));
+                    (!node(&l.a) && !node(&l.b)).then_some(false)
+                })
+                .collect(),
             event_fired: vec![None; scenario.events.len()],
             event_threshold: scenario
                 .events
@@ -252,6 +261,9 @@ impl Simulation {
         };
         sim.refresh_stowed_nodes();
         sim.refresh_derivative();
+        if sim.settle_line_modes() {
+            sim.refresh_derivative();
+        }
         sim.check_nodes()?;
         sim.refresh_live();
         if sim.reference.is_none() {
@@ -439,8 +451,7 @@ impl Simulation {
     /// evaluation).
     fn refresh_stowed_nodes(&mut self) {
         for ni in 0..self.scenario.nodes.len() {
-            self.discrete.stowed_nodes[ni] =
-                dynamics::stowed_node(&self.scenario, &self.discrete, ni);
+            self.discrete.stowed_nodes[ni] = state::stowed_node(&self.scenario, &self.discrete, ni);
         }
     }
 

@@ -10,11 +10,12 @@
 //! outside the error norm).
 //!
 //! Discrete state ([`DiscreteState`]): which parts each body carries, which lines are
-//! connected, which events fired, inflation starts and switches. It changes only at events.
+//! connected, which are held taut, which events fired, inflation starts and switches, nodes
+//! stowed in one body. It changes only at events.
 
 use crate::integrator::{AbsoluteTolerances, Adaptive, KinematicBlock, Solver};
 use crate::math::{Mat3, Vec3, set_vec3, vec3_at};
-use crate::scenario::{AeroId, BodyId, BodyState, Part, PartId};
+use crate::scenario::{AeroId, BodyId, BodyState, Dof, Endpoint, Part, PartId, Scenario};
 
 /// State slots per body: position (3), velocity (3), attitude quaternion (4), rates (3).
 pub(crate) const BODY_SLOTS: usize = 13;
@@ -186,6 +187,10 @@ pub(crate) struct DiscreteState {
     /// Which body carries each part now.
     pub owner: Vec<Option<BodyId>>,
     pub line_connected: Vec<bool>,
+    /// Whether each line between two bodies' parts is held taut (`T = k e + c ė`) or slack
+    /// (`T = 0`) until the next located crossing of its pull (`events::Watch::LineTaut`);
+    /// `None` for a line with a node end, whose balance applies the clamped law.
+    pub line_taut: Vec<Option<bool>>,
     /// Time each event fired, s.
     pub event_fired: Vec<Option<f64>>,
     /// Threshold of each event's trigger: the scenario's, or the one the guidance chose when
@@ -196,7 +201,7 @@ pub(crate) struct DiscreteState {
     /// When the node slots were last placed (the last accepted point), s: a placement starts
     /// from the slot moved on by its lines' far ends' mean velocity since then.
     pub nodes_placed_at_s: f64,
-    /// Each node stowed in one body, placed once per discrete change (`dynamics::stowed_node`).
+    /// Each node stowed in one body, placed once per discrete change ([`stowed_node`]).
     pub stowed_nodes: Vec<Option<StowedNode>>,
 }
 
@@ -251,5 +256,122 @@ pub(crate) fn normalize_quaternions(y: &mut [f64], body_count: usize) {
                 *v /= n;
             }
         }
+    }
+}
+
+/// The connected lines at node `ni`, each with its far end (the one not at the node).
+pub(crate) fn far_ends<'a>(
+    scenario: &'a Scenario,
+    discrete: &'a DiscreteState,
+    ni: usize,
+) -> impl Iterator<Item = (usize, &'a Endpoint)> + 'a {
+    discrete.node_lines[ni]
+        .iter()
+        .filter(|nl| discrete.line_connected[nl.line])
+        .map(|nl| {
+            let l = &scenario.lines[nl.line];
+            (nl.line, if nl.node_is_end_a { &l.b } else { &l.a })
+        })
+}
+
+/// Node `ni` as stowed in one body ([`StowedNode`]), if its connected lines with a far end on
+/// an active body all end on one body and are all slack at the centroid of those ends.
+pub(crate) fn stowed_node(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    ni: usize,
+) -> Option<StowedNode> {
+    let mut body = None;
+    // far ends in the body's structural frame, and their lines
+    let mut ends: Vec<(usize, Vec3)> = Vec::new();
+    for (line, far) in far_ends(scenario, discrete, ni) {
+        match far {
+            Endpoint::Node(_) => return None,
+            Endpoint::Part { part, point_m } => {
+                let Some(b) = discrete.owner[part.0].map(|b| b.0) else {
+                    continue;
+                };
+                let status = &discrete.bodies[b];
+                if !status.active {
+                    continue;
+                }
+                if body.is_some_and(|other| other != b) {
+                    return None;
+                }
+                body = Some(b);
+                let arm = if scenario.bodies[b].dof == Dof::Three {
+                    Vec3::zeros()
+                } else {
+                    point_m - status.cm_m
+                };
+                ends.push((line, arm));
+            }
+        }
+    }
+    let body = body?;
+    let (arm_m, lines) = slack_centroid(&scenario.lines, &ends)?;
+    Some(StowedNode { body, arm_m, lines })
+}
+
+/// The centroid of the far ends `ends` (each a line and its end's position), with each line's
+/// extension there, if every line is slack there (no further from its far end than its
+/// unstretched length).
+fn slack_centroid(
+    lines: &[crate::scenario::LineSpec],
+    ends: &[(usize, Vec3)],
+) -> Option<(Vec3, Vec<(usize, f64)>)> {
+    let centroid = ends.iter().map(|(_, p)| p).sum::<Vec3>() / ends.len() as f64;
+    let extensions: Vec<(usize, f64)> = ends
+        .iter()
+        .map(|(line, p)| {
+            (
+                *line,
+                (p - centroid).norm() - lines[*line].unstretched_length_m,
+            )
+        })
+        .collect();
+    extensions
+        .iter()
+        .all(|(_, e)| *e <= 0.0)
+        .then_some((centroid, extensions))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::line::TensionLaw;
+    use crate::scenario::{LineSpec, NodeId};
+
+    fn line(length_m: f64) -> LineSpec {
+        LineSpec {
+            name: "l".into(),
+            a: Endpoint::Node(NodeId(0)),
+            b: Endpoint::Node(NodeId(0)),
+            unstretched_length_m: length_m,
+            law: TensionLaw::Linear {
+                stiffness_n_per_m: 1000.0,
+                damping_n_s_per_m: 10.0,
+            },
+            connected: true,
+        }
+    }
+
+    fn end(line: usize, x: f64, y: f64) -> (usize, Vec3) {
+        (line, Vec3::new(x, y, 0.0))
+    }
+
+    #[test]
+    fn a_stowed_node_sits_at_its_ends_centroid_only_where_every_line_is_slack_there() {
+        let lines = vec![line(2.0), line(2.0), line(1.0)];
+        // ends 1.5 m either side of the centroid and one on it: every line slack there, by
+        // 0.5, 0.5 and 1 m
+        let ends = [end(0, -1.5, 0.0), end(1, 1.5, 0.0), end(2, 0.0, 0.0)];
+        assert_eq!(
+            slack_centroid(&lines, &ends),
+            Some((Vec3::zeros(), vec![(0, -0.5), (1, -0.5), (2, -1.0)]))
+        );
+        // a 1 m line whose end is 2 m from the centroid would be taut: Newton's job
+        let ends = [end(0, -1.0, 0.0), end(1, 1.0, 0.0), end(2, 0.0, 3.0)];
+        assert_eq!(slack_centroid(&lines, &ends), None);
     }
 }
