@@ -128,10 +128,10 @@ events:
   # velocity error does not grow, and below it the steps are set by the rates and attitudes.
   # Measured on 200 dispersed runs
   # (`cargo run --release --example accuracy -- 200 1 tests/data/dispersions-test.yaml`):
-  # loads and clearances as accurate as with Dormand-Prince throughout (worst 0.055 % and
-  # 0.011 m against 100x tighter), touchdown points within 0.024 m, at a fifth of the
-  # right-hand sides; a field left out of set_integrator takes its default, not the value above
-  # (docs/scenario-format.md#choosing-the-integrator).
+  # loads and clearances as accurate as with Dormand-Prince throughout, touchdown points within
+  # 0.023 m of 100x tighter, at 1 543 right-hand sides per run against 10 016 with Dormand-Prince
+  # at rtol 1e-7 throughout; a field left out of set_integrator takes its default, not the
+  # value below (docs/scenario-format.md#choosing-the-integrator).
   descent:
     after: line_stretch
     trigger: {quantity: time_since, event: line_stretch, above: 2.0}
@@ -145,5 +145,9 @@ observers:
   deploys: [chute]
   pairs: [[payload, chute]]
 
-integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 0.5}
+# Dormand-Prince at rtol 1e-6 through the snatch and the opening: the riser's going taut and
+# slack are located (docs/physics-reference.md#line-model), so no step straddles the kink and
+# this tolerance holds the loads to 0.032 % of 100x tighter on tests/data/dispersions-test.yaml
+# and 0.13 % on dispersions/single-chute-descent.yaml (target 0.5 %), clearances to 0.013 m.
+integrator: {method: dopri5, rtol: 1.0e-6, atol: 1.0e-5, max_step_s: 0.5}
 limits: {final_time_s: 600.0}

@@ -1,6 +1,6 @@
 //! The two adaptive methods against each other on the tutorial scenario
 //! (`scenarios/single-chute-descent.yaml`): ROS34PW2 (Rosenbrock-W, third order, L-stable) at
-//! the shipped tolerance against Dormand-Prince 5(4) at 100 x tighter, as shipped and with the
+//! rtol 1e-7, atol 1e-6 against Dormand-Prince 5(4) at 100 x tighter, as shipped and with the
 //! riser 10 x and 100 x stiffer (where the explicit method's step is held to the line mode).
 //! Two methods of different order and stability sharing no stage agree only if both solve the
 //! same equations: loads within 0.02 % (issue 16 asks 0.5 % of the shipped method), the
@@ -18,8 +18,14 @@ fn shipped_tutorial() -> Scenario {
         .scenario
 }
 
+/// The tolerances the method comparisons below are made at, divided by their `tighten`: the
+/// tutorial's until its riser's going taut and slack were located, and it could ship rtol
+/// 1e-6 (the comparisons are of the methods, not of the shipped setting).
+const RTOL: f64 = 1e-7;
+const ATOL: f64 = 1e-6;
+
 /// The tutorial under one method throughout (its descent event removed), the
-/// riser `stiffer`, at the shipped tolerance divided by `tighten`.
+/// riser `stiffer`, at [`RTOL`] and [`ATOL`] divided by `tighten`.
 fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> RunOutput {
     let mut sc = shipped_tutorial();
     // the descent event only switches the method: drop it whole (it is the last event, so no
@@ -47,8 +53,8 @@ fn tutorial(stiffer: f64, method: impl Fn(Adaptive) -> Method, tighten: f64) -> 
         panic!("the tutorial ships Dormand-Prince");
     };
     sc.method = method(Adaptive {
-        rtol: shipped.rtol / tighten,
-        atol: shipped.atol / tighten,
+        rtol: RTOL / tighten,
+        atol: ATOL / tighten,
         ..shipped
     });
     Simulation::new(sc).unwrap().run().unwrap()
@@ -112,10 +118,12 @@ fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_st
     }
 }
 
-/// The tutorial as shipped hands the descent to ROS34PW2 at looser tolerances three seconds
+/// The tutorial as shipped hands the descent to ROS34PW2 at looser tolerances two seconds
 /// after line stretch: the loads and the clearance, all found before that, are Dormand-Prince's
-/// at the shipped tolerance (the bounds of the test above); the touchdown carries the descent's
-/// own error, within 0.1 m of tight Dormand-Prince.
+/// at the shipped rtol 1e-6, within 1e-3 of tight Dormand-Prince (the bound was 2e-4 while the
+/// tutorial shipped rtol 1e-7; at 1e-6 the nominal's opening load is 2.1e-4 off, and issue 16
+/// asks 5e-3) and the clearance within 0.01 m; the touchdown carries the descent's own error,
+/// within 0.1 m.
 #[test]
 fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_prince_does() {
     let sc = shipped_tutorial();
@@ -130,9 +138,8 @@ fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_pri
     assert!(matches!(switch, Some(Method::RosenbrockW(_))), "{switch:?}");
     let shipped = Simulation::new(sc).unwrap().run().unwrap();
     let reference = tutorial(1.0, Method::DormandPrince, 100.0);
-    // measured when written: opening load 1.6e-4 (Dormand-Prince's own error at the shipped
-    // tolerance), touchdown 0.0094 m
-    agree(&shipped, &reference, 1.0, 2e-4, 0.01, 0.1);
+    // measured: opening load 2.1e-4 (1.6e-4 at the former rtol 1e-7), touchdown 0.0094 m
+    agree(&shipped, &reference, 1.0, 1e-3, 0.01, 0.1);
     // and the descent's steps are no longer held to the riser mode: under half the
     // right-hand sides of Dormand-Prince throughout (a quarter on the accuracy example's runs)
     let explicit = tutorial(1.0, Method::DormandPrince, 1.0);
@@ -145,8 +152,8 @@ fn the_shipped_tutorial_descent_under_rosenbrock_w_lands_where_tight_dormand_pri
 }
 
 /// A run may switch back: the tutorial's descent handed to ROS34PW2 and, 20 s later, back to
-/// Dormand-Prince at the shipped settings (the tolerances by component are reset with it). It
-/// lands where tight Dormand-Prince does, as the shipped switch alone does.
+/// Dormand-Prince at rtol 1e-7 (the tolerances by component are reset with it). It lands where
+/// tight Dormand-Prince does, as the shipped switch alone does (the bounds of the test above).
 #[test]
 fn a_run_switched_to_rosenbrock_w_and_back_lands_where_tight_dormand_prince_does() {
     let path = repo("scenarios/single-chute-descent.yaml");
@@ -162,7 +169,7 @@ fn a_run_switched_to_rosenbrock_w_and_back_lands_where_tight_dormand_prince_does
     let out = Simulation::new(sc).unwrap().run().unwrap();
     assert!(out.events.iter().any(|e| e.name == "back_to_explicit"));
     let reference = tutorial(1.0, Method::DormandPrince, 100.0);
-    agree(&out, &reference, 1.0, 2e-4, 0.01, 0.1);
+    agree(&out, &reference, 1.0, 1e-3, 0.01, 0.1);
     // between the shipped switch and Dormand-Prince throughout in cost
     let shipped = Simulation::new(shipped_tutorial()).unwrap().run().unwrap();
     let explicit = tutorial(1.0, Method::DormandPrince, 1.0);
