@@ -91,7 +91,7 @@ pub(crate) struct LineEval {
     /// Attach-point distance minus unstretched length, m.
     pub extension_m: f64,
     pub tension_n: f64,
-    /// The law's pull ([`crate::line::TensionLaw::pull`]), N, whatever the line's held mode:
+    /// The law's pull ([`crate::line::TensionLaw::read`]), N, whatever the line's held mode:
     /// the watched function of a line between two bodies.
     pub pull_n: f64,
 }
@@ -388,13 +388,13 @@ fn line_tension(
     let u = if d > 0.0 { dv / d } else { Vec3::zeros() };
     let ext = d - l.unstretched_length_m;
     let rate = u.dot(&(b.velocity - a.velocity));
-    let l0 = l.unstretched_length_m;
+    let law = l.law.read(ext, rate, l.unstretched_length_m);
     let tension = if discrete.line_connected[li] {
         match discrete.line_taut[li] {
             // held until the located crossing of its pull: smooth inside every step
-            Some(true) => l.law.taut_tension(ext, rate, l0),
+            Some(true) => law.taut_n,
             Some(false) => 0.0,
-            None => l.law.tension(ext, rate, l0),
+            None => law.tension_n,
         }
     } else {
         0.0
@@ -403,7 +403,7 @@ fn line_tension(
         present: true,
         extension_m: ext,
         tension_n: tension,
-        pull_n: l.law.pull(ext, rate, l0),
+        pull_n: law.pull_n,
     };
     Some((tension, u, a.attached, b.attached))
 }

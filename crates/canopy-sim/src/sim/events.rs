@@ -145,7 +145,8 @@ impl Simulation {
     }
 
     /// Holds every line between two bodies taut where it pulls now and slack where it does
-    /// not, from the last evaluation; true if any changed. A line whose pull crosses zero is
+    /// not, from the last evaluation; if any changed, evaluates the derivative again under
+    /// the new modes and returns true. A line whose pull crosses zero is
     /// located like an event and settled here, so that no step has the slack clamp's kink
     /// inside it (Dormand-Prince steps across one are rejected again and again; across a line
     /// going taut the tension jumps by `c ė`).
@@ -160,6 +161,9 @@ impl Simulation {
                     changed = true;
                 }
             }
+        }
+        if changed {
+            self.refresh_derivative();
         }
         changed
     }
@@ -198,9 +202,7 @@ impl Simulation {
                     }
                     self.refresh_stowed_nodes();
                     self.refresh_derivative();
-                    if self.settle_line_modes() {
-                        self.refresh_derivative();
-                    }
+                    self.settle_line_modes();
                     self.check_nodes()?;
                     self.refresh_live();
                     self.solver.reset_step();
@@ -211,6 +213,10 @@ impl Simulation {
                 }
                 None => break,
             }
+        }
+        // a crossing no step located (two inside one step): hold the lines as they pull now
+        if self.end.is_none() && self.settle_line_modes() {
+            self.solver.reset_step();
         }
         let armed = self.armed();
         self.watches = armed

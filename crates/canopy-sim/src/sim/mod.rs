@@ -261,9 +261,7 @@ impl Simulation {
         };
         sim.refresh_stowed_nodes();
         sim.refresh_derivative();
-        if sim.settle_line_modes() {
-            sim.refresh_derivative();
-        }
+        sim.settle_line_modes();
         sim.check_nodes()?;
         sim.refresh_live();
         if sim.reference.is_none() {
