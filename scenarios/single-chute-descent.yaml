@@ -129,7 +129,7 @@ events:
   # Measured on 200 dispersed runs
   # (`cargo run --release --example accuracy -- 200 1 tests/data/dispersions-test.yaml`):
   # loads and clearances as accurate as with Dormand-Prince throughout, touchdown points within
-  # 0.023 m of 100x tighter, at 1 543 right-hand sides per run against 10 016 with Dormand-Prince
+  # 0.025 m of 100x tighter, at 1 543 right-hand sides per run against 10 016 with Dormand-Prince
   # at rtol 1e-7 throughout; a field left out of set_integrator takes its default, not the
   # value below (docs/scenario-format.md#choosing-the-integrator).
   descent:
