@@ -3,7 +3,7 @@
 //! the worst relative error of every line's peak, snatch and opening loads, and the worst
 //! absolute error of every recontact pair's closest approach (all pairs, and those closer than
 //! 10 m, where a clearance decides anything), and the worst distance between where each body
-//! lands in the two runs, with the run that gave each.
+//! lands in the two runs and between its touchdown speeds, with the run that gave each.
 //!
 //! ```sh
 //! cargo run --release --example accuracy                    # 200 MSL runs, seed 1
@@ -110,6 +110,15 @@ fn compare(
             run,
             x.downrange_m,
             y.downrange_m,
+        );
+        let speed = (x.speed_mps - y.speed_mps).abs();
+        note(
+            landings,
+            format!("{} speed", x.body),
+            speed,
+            run,
+            x.speed_mps,
+            y.speed_mps,
         );
     }
 }
@@ -238,9 +247,12 @@ fn main() {
             worst_gap = (*e, k.clone());
         }
     }
-    println!("\nworst distance between the touchdown points (no target; downrange shown):");
+    println!(
+        "\nworst distance between the touchdown points (downrange shown) and touchdown speeds (no target):"
+    );
     for (k, (e, r, x, y)) in &landings {
-        println!("  {k:<48} {e:>10.4} m  run {r:>5}  {x:.3} m vs {y:.3} m");
+        let unit = if k.ends_with(" speed") { "m/s" } else { "m" };
+        println!("  {k:<48} {e:>10.4} {unit}  run {r:>5}  {x:.3} {unit} vs {y:.3} {unit}");
     }
     let mut sorted: Vec<f64> = loads.values().map(|v| v.0).collect();
     sorted.sort_by(f64::total_cmp);
