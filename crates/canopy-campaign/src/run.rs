@@ -4,9 +4,10 @@ use crate::provenance::{build_json, check_same_campaign, meta_json};
 use crate::{Campaign, CampaignError, Progress, RunRecord, Settings, time};
 use canopy_summary::parts::status_counts;
 use canopy_summary::provenance::{INFORMATION_KEYS, key, meta_value, run_range};
-use rayon::prelude::*;
 use serde_json::json;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
 use std::time::Instant;
 
 impl Campaign<'_> {
@@ -92,8 +93,10 @@ impl Campaign<'_> {
         write_manifest(false, 0, 0, &[], 0)?;
         let (mut ok, mut failed, mut resumed, mut kept) = (0u64, 0u64, 0u64, 0u64);
         let mut parts = Vec::new();
-        let batches = settings.runs.div_ceil(settings.batch_size);
-        for batch in 0..batches {
+        let total = shard_runs(settings);
+        // this shard's batches: the ones already written are kept, the rest are run
+        let mut todo: Vec<Batch> = Vec::new();
+        for batch in 0..settings.runs.div_ceil(settings.batch_size) {
             if let Some((i, n)) = settings.shard
                 && batch % n != i
             {
@@ -102,49 +105,109 @@ impl Campaign<'_> {
             let start = batch * settings.batch_size;
             let end = (start + settings.batch_size).min(settings.runs);
             let name = format!("part-{batch:06}.parquet");
-            let path = summary.join(&name);
-            let (f, n_ok) = match existing_part(&path, &meta, start, end) {
-                Some(counts) => {
-                    resumed += 1;
-                    kept += end - start;
-                    counts
-                }
-                None => {
-                    let records: Vec<RunRecord> = pool.install(|| {
-                        (start..end)
-                            .into_par_iter()
-                            .map(|i| self.run_one(settings.seed, i, None))
-                            .collect()
-                    });
-                    let f = records.iter().filter(|r| r.result.is_err()).count() as u64;
-                    let mut m = meta.clone();
-                    m.push((key::FIRST_RUN.into(), start.to_string()));
-                    m.push((key::LAST_RUN.into(), (end - 1).to_string()));
-                    let bytes = canopy_parquet::encode_table(&self.table(&records), &m).map_err(
-                        |message| canopy_parquet::WriteError {
-                            path: path.clone(),
-                            message,
-                        },
-                    )?;
-                    self.output.write(out, &path, &bytes)?;
-                    (f, records.len() as u64 - f)
-                }
-            };
-            failed += f;
-            ok += n_ok;
             parts.push(
                 json!({"file": format!("summary/{name}"), "first_run": start, "last_run": end - 1}),
             );
-            progress(Progress {
-                done: ok + failed,
-                total: shard_runs(settings),
-                failed,
-                elapsed_s: clock.elapsed().as_secs_f64(),
-                kept,
-            });
+            let path = summary.join(&name);
+            match existing_part(&path, &meta, start, end) {
+                Some((f, n_ok)) => {
+                    resumed += 1;
+                    kept += end - start;
+                    failed += f;
+                    ok += n_ok;
+                    progress(Progress {
+                        done: ok + failed,
+                        total,
+                        failed,
+                        elapsed_s: clock.elapsed().as_secs_f64(),
+                        kept,
+                    });
+                }
+                None => todo.push(Batch {
+                    start,
+                    end,
+                    path,
+                    records: Vec::new(),
+                }),
+            }
         }
+        // Every worker takes the next run in order from one counter, and each batch is encoded
+        // and written here as soon as its last run is in, while the workers go on with later
+        // runs: no worker waits at a batch's end for the slowest run or for the writer, as they
+        // did with a parallel loop per batch. Runs are taken in order, so the batches in flight
+        // are about one per worker, and a kill still loses only those.
+        let runs: Vec<(usize, u64)> = todo
+            .iter()
+            .enumerate()
+            .flat_map(|(b, batch)| (batch.start..batch.end).map(move |i| (b, i)))
+            .collect();
+        let next = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let (sender, receiver) = mpsc::channel::<(usize, RunRecord)>();
+        let written = pool.in_place_scope(|scope| -> Result<(), CampaignError> {
+            for _ in 0..pool.current_num_threads() {
+                let sender = sender.clone();
+                let (runs, next, stop) = (&runs, &next, &stop);
+                scope.spawn(move |_| {
+                    while !stop.load(Ordering::Relaxed) {
+                        let Some(&(b, i)) = runs.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                            break;
+                        };
+                        if sender.send((b, self.run_one(settings.seed, i, None))).is_err() {
+                            break;
+                        }
+                    }
+                });
+            }
+            drop(sender);
+            let result = (|| {
+                for (b, record) in receiver.iter() {
+                    let batch = &mut todo[b];
+                    batch.records.push(record);
+                    if batch.records.len() as u64 != batch.end - batch.start {
+                        continue;
+                    }
+                    let mut records = std::mem::take(&mut batch.records);
+                    records.sort_by_key(|r| r.run_id);
+                    let f = records.iter().filter(|r| r.result.is_err()).count() as u64;
+                    let mut m = meta.clone();
+                    m.push((key::FIRST_RUN.into(), batch.start.to_string()));
+                    m.push((key::LAST_RUN.into(), (batch.end - 1).to_string()));
+                    let bytes = canopy_parquet::encode_table(&self.table(&records), &m).map_err(
+                        |message| canopy_parquet::WriteError {
+                            path: batch.path.clone(),
+                            message,
+                        },
+                    )?;
+                    self.output.write(out, &batch.path, &bytes)?;
+                    failed += f;
+                    ok += records.len() as u64 - f;
+                    progress(Progress {
+                        done: ok + failed,
+                        total,
+                        failed,
+                        elapsed_s: clock.elapsed().as_secs_f64(),
+                        kept,
+                    });
+                }
+                Ok(())
+            })();
+            // a failed write stops the workers after the runs they are on
+            stop.store(true, Ordering::Relaxed);
+            drop(receiver);
+            result
+        });
+        written?;
         write_manifest(true, ok, failed, &parts, resumed)
     }
+}
+
+/// A batch still to run: its runs `start..end`, its part file and the records in so far.
+struct Batch {
+    start: u64,
+    end: u64,
+    path: PathBuf,
+    records: Vec<RunRecord>,
 }
 
 /// Runs in this shard (all runs when unsharded).
