@@ -153,7 +153,10 @@ impl Campaign<'_> {
                         let Some(&(b, i)) = runs.get(next.fetch_add(1, Ordering::Relaxed)) else {
                             break;
                         };
-                        if sender.send((b, self.run_one(settings.seed, i, None))).is_err() {
+                        if sender
+                            .send((b, self.run_one(settings.seed, i, None)))
+                            .is_err()
+                        {
                             break;
                         }
                     }
