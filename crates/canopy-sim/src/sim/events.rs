@@ -173,13 +173,19 @@ impl Simulation {
     /// Returns the name of the first event fired.
     pub(super) fn rearm_and_fire(&mut self) -> Result<Option<String>, SimError> {
         let mut first = None;
+        // the armed watches' values at this point, complete once a pass fires nothing: they
+        // become the next step's start values unless the lines' modes change below
+        let mut values: Vec<(Watch, f64)> = Vec::new();
+        let mut values_current = false;
         loop {
             let armed = self.armed();
+            values.clear();
             let mut to_fire = None;
             for w in &armed {
                 let Some(g) = self.watch_value(*w, self.t, &self.eval) else {
                     continue;
                 };
+                values.push((*w, g));
                 if !self.is_met(*w, g) {
                     continue;
                 }
@@ -211,18 +217,26 @@ impl Simulation {
                         break;
                     }
                 }
-                None => break,
+                None => {
+                    values_current = true;
+                    break;
+                }
             }
         }
         // a crossing no step located (two inside one step): hold the lines as they pull now
         if self.end.is_none() && self.settle_line_modes() {
             self.solver.reset_step();
+            values_current = false;
         }
-        let armed = self.armed();
-        self.watches = armed
-            .iter()
-            .filter_map(|w| self.watch_value(*w, self.t, &self.eval).map(|g| (*w, g)))
-            .collect();
+        if values_current {
+            self.watches = values;
+        } else {
+            let armed = self.armed();
+            self.watches = armed
+                .iter()
+                .filter_map(|w| self.watch_value(*w, self.t, &self.eval).map(|g| (*w, g)))
+                .collect();
+        }
         if self.end.is_none() && self.discrete.bodies.iter().all(|b| !b.flying()) {
             self.end = Some(crate::output::EndReason::AllLanded);
         }
