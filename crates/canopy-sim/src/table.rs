@@ -1,6 +1,7 @@
 //! Piecewise-linear lookup tables in one and two variables, clamped at their ends.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use thiserror::Error;
 
 /// Why a table was refused.
@@ -62,8 +63,10 @@ fn check_values(v: &[f64]) -> Result<(), TableError> {
 
 /// Index `i` of the segment `[x[i], x[i+1]]` holding `t` and the fraction along it, clamped.
 /// A NaN `t` (a state already non-finite) gives a NaN fraction, so the NaN propagates to the
-/// derivative and the integrator reports it, rather than panicking here.
-fn locate(x: &[f64], t: f64) -> (usize, f64) {
+/// derivative and the integrator reports it, rather than panicking here. The segment `near`
+/// holds and its two neighbours are tried before a binary search, and `near` is left holding
+/// the one found: the segment is the unique `i` with `x[i] <= t < x[i + 1]` either way.
+fn locate(x: &[f64], t: f64, near: &Near) -> (usize, f64) {
     let n = x.len();
     if t.is_nan() {
         return (0, f64::NAN);
@@ -74,9 +77,43 @@ fn locate(x: &[f64], t: f64) -> (usize, f64) {
     if t >= x[n - 1] {
         return (n - 2, 1.0);
     }
-    // partition_point: first index with x > t; segment starts one before.
-    let i = x.partition_point(|&v| v <= t) - 1;
+    // here n >= 2 and x[0] < t < x[n - 1]: some segment i in 0..n-1 holds t
+    let holds = |i: usize| i + 1 < n && x[i] <= t && t < x[i + 1];
+    let h = near.0.load(Ordering::Relaxed);
+    let i = if holds(h) {
+        h
+    } else if holds(h + 1) {
+        h + 1
+    } else if h > 0 && holds(h - 1) {
+        h - 1
+    } else {
+        // partition_point: first index with x > t; segment starts one before.
+        x.partition_point(|&v| v <= t) - 1
+    };
+    if i != h {
+        near.0.store(i, Ordering::Relaxed);
+    }
     (i, (t - x[i]) / (x[i + 1] - x[i]))
+}
+
+/// The segment a table's last lookup on one axis found, where the next starts looking:
+/// successive lookups along a trajectory stay in or next to it (a binary search of the
+/// tutorial's atmosphere took 94 instructions). Not part of the table's value: tables are
+/// equal whatever their hints, and a clone starts from its original's. Each run owns its
+/// scenario's tables, so no two threads share a hint.
+#[derive(Debug, Default)]
+struct Near(AtomicUsize);
+
+impl Clone for Near {
+    fn clone(&self) -> Self {
+        Near(AtomicUsize::new(self.0.load(Ordering::Relaxed)))
+    }
+}
+
+impl PartialEq for Near {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// `y(x)` by linear interpolation; constant beyond the end breakpoints.
@@ -86,6 +123,7 @@ pub struct Table1 {
     // that a lookup can tell by pointer that one search serves them all
     x: Arc<[f64]>,
     y: Vec<f64>,
+    near: Near,
 }
 
 impl Table1 {
@@ -99,7 +137,11 @@ impl Table1 {
             });
         }
         check_values(&y)?;
-        Ok(Table1 { x: x.into(), y })
+        Ok(Table1 {
+            x: x.into(),
+            y,
+            near: Near::default(),
+        })
     }
 
     /// A table that returns `value` everywhere.
@@ -107,6 +149,7 @@ impl Table1 {
         Table1 {
             x: Arc::new([0.0]),
             y: vec![value],
+            near: Near::default(),
         }
     }
 
@@ -122,7 +165,7 @@ impl Table1 {
         if self.x.len() == 1 {
             return (0, 0.0);
         }
-        locate(&self.x, t)
+        locate(&self.x, t, &self.near)
     }
 
     /// The value at a [`Table1::segment`] of a table with the same breakpoints.
@@ -178,6 +221,7 @@ impl Table1 {
         Table1 {
             x: Arc::clone(&self.x),
             y: self.y.iter().map(|v| v * s).collect(),
+            near: self.near.clone(),
         }
     }
 }
@@ -210,6 +254,8 @@ pub struct Table2 {
     x: Arc<[f64]>,
     y: Arc<[f64]>,
     z: Vec<f64>,
+    near_x: Near,
+    near_y: Near,
 }
 
 impl Table2 {
@@ -228,6 +274,8 @@ impl Table2 {
             x: x.into(),
             y: y.into(),
             z,
+            near_x: Near::default(),
+            near_y: Near::default(),
         })
     }
 
@@ -237,6 +285,8 @@ impl Table2 {
             x: Arc::new([0.0]),
             y: Arc::new([0.0]),
             z: vec![value],
+            near_x: Near::default(),
+            near_y: Near::default(),
         }
     }
 
@@ -251,13 +301,13 @@ impl Table2 {
         let (i, fx, i1) = if self.x.len() == 1 {
             (0, 0.0, 0)
         } else {
-            let (i, f) = locate(&self.x, s);
+            let (i, f) = locate(&self.x, s, &self.near_x);
             (i, f, i + 1)
         };
         let (j, fy, j1) = if self.y.len() == 1 {
             (0, 0.0, 0)
         } else {
-            let (j, f) = locate(&self.y, t);
+            let (j, f) = locate(&self.y, t, &self.near_y);
             (j, f, j + 1)
         };
         Cell {
@@ -309,6 +359,8 @@ impl Table2 {
             x: Arc::clone(&self.x),
             y: Arc::clone(&self.y),
             z: self.z.iter().map(|v| v * s).collect(),
+            near_x: self.near_x.clone(),
+            near_y: self.near_y.clone(),
         }
     }
 }
@@ -363,6 +415,37 @@ mod tests {
         assert!(t1.clone().sharing_x_of(&a).shares_x_of(&a) && !t1.shares_x_of(&a));
         let t2 = Table1::new(vec![0.0, 1.0, 3.0], vec![1.0; 3]).unwrap();
         assert!(t2.sharing_axis_of(&t1).shares_axis(&t1));
+    }
+
+    #[test]
+    fn a_lookup_finds_the_segment_a_binary_search_does_from_any_last_segment() {
+        let x: Vec<f64> = (0..40)
+            .map(|i| f64::from(i) * f64::from(i) * 0.25 - 3.0)
+            .collect();
+        let t = Table1::new(x.clone(), (0..40).map(f64::from).collect()).unwrap();
+        let probes: Vec<f64> = (0..400)
+            .map(|k| -5.0 + 0.00991 * f64::from(k * k % 397) * 40.0)
+            .collect();
+        for last in [-4.0, 0.0, 17.3, 250.0, 500.0] {
+            for &p in probes.iter().chain(&x) {
+                t.segment(last);
+                let (i, f) = t.segment(p);
+                let expected = if p <= x[0] {
+                    (0, 0.0)
+                } else if p >= x[39] {
+                    (38, 1.0)
+                } else {
+                    let i = x.partition_point(|&v| v <= p) - 1;
+                    (i, (p - x[i]) / (x[i + 1] - x[i]))
+                };
+                assert_eq!((i, f), expected, "t = {p} after {last}");
+            }
+        }
+        // a hint is no part of the value: a table equals its clone whatever either last found
+        let u = t.clone();
+        t.segment(200.0);
+        u.segment(-1.0);
+        assert_eq!(t, u);
     }
 
     #[test]
