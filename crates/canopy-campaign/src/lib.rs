@@ -3,11 +3,13 @@
 //! A campaign is (scenario, dispersion file, seed, N). Run `i` applies the dispersions drawn for
 //! (seed, i) to the scenario document, builds and validates it, simulates it and becomes one
 //! summary row; a run that fails (invalid dispersed scenario, numerical failure, panic) becomes
-//! a `failed` row with its reason, and the campaign goes on. Runs are processed in fixed batches
-//! (`batch_size` runs each, whatever the thread count) with rayon inside a batch; each batch is
-//! one Parquet part file `summary/part-NNNNNN.parquet` written to a temporary name and renamed,
-//! so memory stays bounded, a reader never sees a torn file, and the content is identical for
-//! any number of threads.
+//! a `failed` row with its reason, and the campaign goes on. Runs fall into fixed batches
+//! (`batch_size` runs each, whatever the thread count); the workers of a rayon pool take runs in
+//! order from one counter, and each batch becomes one Parquet part file
+//! `summary/part-NNNNNN.parquet`, rows in run order, written to a temporary name and renamed as
+//! soon as its last run is in, while the workers go on. So memory stays bounded (about one
+//! batch per worker in flight), a reader never sees a torn file, and the content is identical
+//! for any number of threads.
 //!
 //! Every part file and the manifest record the build (version and source hash, [`provenance`])
 //! and the scenario's whole input closure (the YAML and every table it loads) besides the
