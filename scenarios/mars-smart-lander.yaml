@@ -430,5 +430,9 @@ requirements:                  # checked by `canopy run --check` / `canopy check
   - {column: "line.*.peak_n", max: 222000.0}
   - {column: "recontact.lander.*.min_clearance_m", min: 0.0}       # no recontact with the lander
   - {column: "touchdown.lander.speed_mps", percentile: 99, max: 3.0}   # powered descent (issue 3)
+# Dormand-Prince throughout. ROS34PW2 at atol 1e-3 from the heatshield jettison on was measured
+# 21 % faster, but it moved touchdown speeds by up to 1.5 m/s (one run's backshell and
+# supersonic chute fell into a flapping mode), and at atol 1e-4 it is no faster (README,
+# Performance, third session of 2026-12-18)
 integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
 limits: {final_time_s: 2500.0}
