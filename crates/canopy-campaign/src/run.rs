@@ -94,6 +94,13 @@ impl Campaign<'_> {
         let (mut ok, mut failed, mut resumed, mut kept) = (0u64, 0u64, 0u64, 0u64);
         let mut parts = Vec::new();
         let total = shard_runs(settings);
+        let at = |ok: u64, failed: u64, kept: u64| Progress {
+            done: ok + failed,
+            total,
+            failed,
+            elapsed_s: clock.elapsed().as_secs_f64(),
+            kept,
+        };
         // this shard's batches: the ones already written are kept, the rest are run
         let mut todo: Vec<Batch> = Vec::new();
         for batch in 0..settings.runs.div_ceil(settings.batch_size) {
@@ -115,13 +122,7 @@ impl Campaign<'_> {
                     kept += end - start;
                     failed += f;
                     ok += n_ok;
-                    progress(Progress {
-                        done: ok + failed,
-                        total,
-                        failed,
-                        elapsed_s: clock.elapsed().as_secs_f64(),
-                        kept,
-                    });
+                    progress(at(ok, failed, kept));
                 }
                 None => todo.push(Batch {
                     start,
@@ -185,13 +186,7 @@ impl Campaign<'_> {
                     self.output.write(out, &batch.path, &bytes)?;
                     failed += f;
                     ok += records.len() as u64 - f;
-                    progress(Progress {
-                        done: ok + failed,
-                        total,
-                        failed,
-                        elapsed_s: clock.elapsed().as_secs_f64(),
-                        kept,
-                    });
+                    progress(at(ok, failed, kept));
                 }
                 Ok(())
             })();
