@@ -6,7 +6,7 @@ use canopy_summary::parts::status_counts;
 use canopy_summary::provenance::{INFORMATION_KEYS, key, meta_value, run_range};
 use serde_json::json;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
@@ -137,23 +137,39 @@ impl Campaign<'_> {
         // runs: no worker waits at a batch's end for the slowest run or for the writer, as they
         // did with a parallel loop per batch. Runs are taken in order, so the batches in flight
         // are about one per worker, and a kill still loses only those.
-        let runs: Vec<(usize, u64)> = todo
+        // the k-th run to do is in the last batch whose first run to do is at or before k (one
+        // entry per batch, not per run: a 10^6-run campaign holds 10^4 of them)
+        let firsts: Vec<u64> = todo
             .iter()
-            .enumerate()
-            .flat_map(|(b, batch)| (batch.start..batch.end).map(move |i| (b, i)))
+            .scan(0, |k, batch| {
+                let first = *k;
+                *k += batch.end - batch.start;
+                Some(first)
+            })
             .collect();
-        let next = AtomicUsize::new(0);
+        let starts: Vec<u64> = todo.iter().map(|batch| batch.start).collect();
+        let to_do = todo
+            .iter()
+            .map(|batch| batch.end - batch.start)
+            .sum::<u64>();
+        let run_at = |k: u64| {
+            let b = firsts.partition_point(|&first| first <= k) - 1;
+            (b, starts[b] + (k - firsts[b]))
+        };
+        let next = AtomicU64::new(0);
         let stop = AtomicBool::new(false);
         let (sender, receiver) = mpsc::channel::<(usize, RunRecord)>();
         let written = pool.in_place_scope(|scope| -> Result<(), CampaignError> {
             for _ in 0..pool.current_num_threads() {
                 let sender = sender.clone();
-                let (runs, next, stop) = (&runs, &next, &stop);
+                let (run_at, next, stop) = (&run_at, &next, &stop);
                 scope.spawn(move |_| {
                     while !stop.load(Ordering::Relaxed) {
-                        let Some(&(b, i)) = runs.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= to_do {
                             break;
-                        };
+                        }
+                        let (b, i) = run_at(k);
                         if sender
                             .send((b, self.run_one(settings.seed, i, None)))
                             .is_err()
