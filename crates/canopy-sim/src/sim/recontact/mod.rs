@@ -114,6 +114,10 @@ struct PairTopology {
     /// A body-line pair whose line has geometry to sample: connected, deployed and not
     /// attached to the body (always true for a body-body pair).
     line_sampled: bool,
+    /// Whether there is a pair to sample: both bodies created, and a line with geometry.
+    /// Skipping the others before any work matters: before the separations they are three in
+    /// four of an MSL nominal's pair samples.
+    sampled: bool,
 }
 
 /// The pairs a scenario watches, in a fixed order: body pairs, then body-line pairs.
@@ -236,16 +240,24 @@ impl Simulation {
                     peak_m: f64::NEG_INFINITY,
                 };
             }
+            let line_sampled = match pair.other {
+                Other::Body(_) => true,
+                Other::Line(l) => {
+                    discrete.line_connected[l]
+                        && line_deployed(scenario, discrete, l)
+                        && !line_attached_to(scenario, discrete, l, pair.body)
+                }
+            };
+            let created = |b: usize| discrete.bodies[b].active;
             pair.topology = PairTopology {
                 over: pair_over(scenario, discrete, pair),
-                line_sampled: match pair.other {
-                    Other::Body(_) => true,
-                    Other::Line(l) => {
-                        discrete.line_connected[l]
-                            && line_deployed(scenario, discrete, l)
-                            && !line_attached_to(scenario, discrete, l, pair.body)
-                    }
-                },
+                line_sampled,
+                sampled: line_sampled
+                    && created(pair.body)
+                    && match pair.other {
+                        Other::Body(o) => created(o),
+                        Other::Line(_) => true,
+                    },
             };
         }
     }
@@ -263,7 +275,9 @@ impl Simulation {
         let mut pairs = std::mem::take(&mut self.recontact);
         let placed = RefCell::new(vec![None; self.scenario.bodies.len()]);
         for pair in pairs.iter_mut() {
-            if pair.topology.over {
+            // nothing to sample (a member not created yet, a line cut or stowed): the pair
+            // keeps what it had, as a sample that found no member would leave it
+            if pair.topology.over || !pair.topology.sampled {
                 continue;
             }
             if let Some(sleep) = pair.asleep {
