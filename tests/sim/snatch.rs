@@ -196,3 +196,36 @@ fn the_riser_going_taut_and_slack_are_located_at_ordinary_tolerances() {
     let rejected = sim.solver_stats().rejected;
     assert!(rejected <= 2, "{rejected} rejected steps");
 }
+
+/// The diagnostic Jacobian (`Simulation::flying_jacobian`, which the `stiff_modes` example
+/// reads) of the two masses on a taut riser: its fastest eigenvalues are the damped
+/// oscillator's, `-ζ ωn ± i ωd`, within 1e-6 relative (central differences; the riser's
+/// lateral stiffness T/d is three orders of magnitude below k, so its modes are far slower).
+#[test]
+fn the_jacobian_of_a_taut_riser_has_the_oscillator_s_eigenvalues() {
+    let osc = Oscillator::new();
+    let (mut sc, line) = two_masses_on_a_riser();
+    sc.method = dopri(1e-9, 1e-9, 0.01);
+    let mut sim = Simulation::new(sc).unwrap();
+    let t_ls = (L0 - D0) / V0;
+    while sim.time_s() < t_ls + 0.02 {
+        sim.advance().expect("run failed");
+    }
+    assert!(sim.line_tension(line) > 0.0, "the riser is taut");
+    let (components, jacobian) = sim.flying_jacobian();
+    let n = components.len();
+    assert_eq!(n, 26, "two bodies of 13 components");
+    let m = nalgebra::DMatrix::from_row_slice(n, n, &jacobian);
+    let fastest = m
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap();
+    let expected = nalgebra::Complex::new(-osc.zeta * osc.wn, osc.wd);
+    assert!(
+        (fastest.re - expected.re).abs() < 1e-6 * expected.norm()
+            && (fastest.im.abs() - expected.im).abs() < 1e-6 * expected.norm(),
+        "fastest eigenvalue {fastest}, the oscillator's {expected}"
+    );
+}

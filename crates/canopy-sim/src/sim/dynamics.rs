@@ -585,3 +585,49 @@ impl OdeSystem for Dynamics<'_> {
         evaluate(self.scenario, self.discrete, t, y, dy, self.eval);
     }
 }
+
+impl super::Simulation {
+    /// The Jacobian of the equations of motion over the flying bodies' components, by central
+    /// differences at the current state, and those components' indices (for diagnostics: the
+    /// `stiff_modes` example finds what sets the step from its eigenvalues; the run itself
+    /// never needs it). Row-major, `n x n` for `n` components.
+    pub fn flying_jacobian(&mut self) -> (Vec<usize>, Vec<f64>) {
+        let components: Vec<usize> = (0..self.scenario.bodies.len())
+            .filter(|&b| self.discrete.bodies[b].flying())
+            .flat_map(|b| body_offset(b)..body_offset(b) + BODY_SLOTS)
+            .collect();
+        let n = components.len();
+        let mut jacobian = vec![0.0; n * n];
+        let mut y = self.y.clone();
+        let (mut f_plus, mut f_minus) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+        for (j, &c) in components.iter().enumerate() {
+            // a relative perturbation, capped at 1e-4 in a planet-centred position's metres
+            let d = 1e-7 * (1.0 + self.y[c].abs().min(1e3));
+            y[c] = self.y[c] + d;
+            evaluate(
+                &self.scenario,
+                &self.discrete,
+                self.t,
+                &y,
+                &mut f_plus,
+                &mut self.eval,
+            );
+            y[c] = self.y[c] - d;
+            evaluate(
+                &self.scenario,
+                &self.discrete,
+                self.t,
+                &y,
+                &mut f_minus,
+                &mut self.eval,
+            );
+            y[c] = self.y[c];
+            for (i, &r) in components.iter().enumerate() {
+                jacobian[i * n + j] = (f_plus[r] - f_minus[r]) / (2.0 * d);
+            }
+        }
+        // leave the evaluation as the current state's
+        self.refresh_derivative();
+        (components, jacobian)
+    }
+}

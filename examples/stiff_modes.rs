@@ -1,0 +1,147 @@
+//! What holds Dormand-Prince's step: the fastest modes of a scenario's nominal run, from the
+//! eigenvalues of its Jacobian (central differences over the flying bodies' components) at
+//! given times, against the step taken there (issue 16, item 3).
+//!
+//! For each time it prints the step Dormand-Prince took to reach it, the leading eigenvalues,
+//! the largest step at which each stays inside the method's stability region (where the
+//! amplification `|R(h λ)|` of its stability polynomial first reaches 1 along the eigenvalue's
+//! ray), and the body that owns the fastest mode: the one whose removal from the Jacobian
+//! (its rows and columns) removes that eigenvalue.
+//!
+//! ```sh
+//! cargo run --release --example stiff_modes                                 # MSL, its phases
+//! cargo run --release --example stiff_modes -- scenarios/single-chute-descent.yaml 30 60
+//! ```
+
+use canopy_sim::Simulation;
+use nalgebra::{Complex, DMatrix};
+
+/// Dormand-Prince 5(4)'s stability polynomial (the 5th-order solution's): the Taylor series of
+/// `e^z` to `z^5` and the tableau's `z^6 / 600` (Hairer, Norsett & Wanner, Solving ODEs I,
+/// section II.5).
+fn amplification(z: Complex<f64>) -> f64 {
+    let mut term = Complex::new(1.0, 0.0);
+    let mut sum = term;
+    for k in 1..=5 {
+        term *= z / k as f64;
+        sum += term;
+    }
+    (sum + z.powu(6) / 600.0).norm()
+}
+
+/// The largest step at which `h λ` stays in the stability region, from h = 0 outwards along
+/// its ray (bisection on the first crossing of `|R| = 1`, after a scan in 1e-3 steps of |hλ|).
+fn stability_limit_s(lambda: Complex<f64>) -> f64 {
+    let unit = lambda / lambda.norm();
+    let mut r = 1e-3;
+    while r < 10.0 && amplification(unit * r) <= 1.0 {
+        r += 1e-3;
+    }
+    let (mut lo, mut hi) = (r - 1e-3, r);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if amplification(unit * mid) <= 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo / lambda.norm()
+}
+
+/// Eigenvalues of the Jacobian restricted to the components `keep` accepts, fastest first.
+fn modes(
+    components: &[usize],
+    jacobian: &[f64],
+    keep: &dyn Fn(usize) -> bool,
+) -> Vec<Complex<f64>> {
+    let n = components.len();
+    let kept: Vec<usize> = (0..n).filter(|&i| keep(components[i])).collect();
+    if kept.is_empty() {
+        return Vec::new();
+    }
+    let m = DMatrix::from_fn(kept.len(), kept.len(), |r, c| {
+        jacobian[kept[r] * n + kept[c]]
+    });
+    let mut v: Vec<Complex<f64>> = m.complex_eigenvalues().iter().copied().collect();
+    v.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    v
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = args
+        .get(1)
+        .map_or("scenarios/mars-smart-lander.yaml", |s| s);
+    let mut times: Vec<f64> = args
+        .iter()
+        .skip(2)
+        .map(|s| s.parse().expect("a time, s"))
+        .collect();
+    if times.is_empty() {
+        // the MSL nominal's phases: entry, under the supersonic chute, both chutes, after the
+        // heatshield jettison, after the lander's separation
+        times = vec![300.0, 460.0, 480.0, 490.0, 510.0, 525.0];
+    }
+    let loaded =
+        canopy_config::load_scenario(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
+    let names: Vec<String> = loaded
+        .scenario
+        .bodies
+        .iter()
+        .map(|b| b.name.clone())
+        .collect();
+    let mut sim = Simulation::new(loaded.scenario).unwrap_or_else(|e| panic!("{e}"));
+    // the same slot count as the simulator's state layout (13 per body)
+    const SLOTS: usize = 13;
+    let mut t_last = sim.time_s();
+    for t_want in times {
+        let mut h = 0.0;
+        while sim.time_s() < t_want {
+            if let Err(e) = sim.advance() {
+                panic!("{e}");
+            }
+            h = sim.time_s() - t_last;
+            t_last = sim.time_s();
+        }
+        let (components, jacobian) = sim.flying_jacobian();
+        let all = modes(&components, &jacobian, &|_| true);
+        println!(
+            "t = {:.2} s, step taken {h:.4} s, {} components",
+            sim.time_s(),
+            components.len()
+        );
+        let mut shown = Vec::<Complex<f64>>::new();
+        for l in all.iter().filter(|l| l.im >= 0.0).take(4) {
+            if shown.iter().any(|s| (s - l).norm() < 1e-6 * l.norm()) {
+                continue;
+            }
+            shown.push(*l);
+            // a mode that grows by itself (a pendulum's slightly negative damping) has no
+            // stability limit to speak of
+            let limit = if l.re < 0.0 {
+                format!("stable below {:.4} s", stability_limit_s(*l))
+            } else {
+                "grows by itself".to_string()
+            };
+            println!(
+                "  {:9.3} {:+9.3}i /s  |λ| {:7.3}  damping ratio {:6.3}  {limit}",
+                l.re,
+                l.im,
+                l.norm(),
+                -l.re / l.norm(),
+            );
+        }
+        let Some(fastest) = all.first() else { continue };
+        let owner = (0..names.len())
+            .filter(|b| components.contains(&(SLOTS * b)))
+            .find(|&b| {
+                let rest = modes(&components, &jacobian, &|c| c / SLOTS != b);
+                rest.first().is_none_or(|r| r.norm() < 0.9 * fastest.norm())
+            });
+        match owner {
+            Some(b) => println!("  the fastest mode goes with body '{}'", names[b]),
+            None => println!("  no single body's removal takes the fastest mode away"),
+        }
+    }
+}
