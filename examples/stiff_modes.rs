@@ -6,7 +6,9 @@
 //! the largest step at which each stays inside the method's stability region (where the
 //! amplification `|R(h λ)|` of its stability polynomial first reaches 1 along the eigenvalue's
 //! ray), and the body that owns the fastest mode: the one whose removal from the Jacobian
-//! (its rows and columns) removes that eigenvalue.
+//! (its rows and columns) removes that eigenvalue. Then it runs on to the end and prints the
+//! steps of each phase between fired events: how many, their mean, shortest and longest (a
+//! step cut short by an event or a guidance call counts as taken).
 //!
 //! ```sh
 //! cargo run --release --example stiff_modes                                 # MSL, its phases
@@ -95,15 +97,29 @@ fn main() {
     // the same slot count as the simulator's state layout (13 per body)
     const SLOTS: usize = 13;
     let mut t_last = sim.time_s();
-    for t_want in times {
-        let mut h = 0.0;
-        while sim.time_s() < t_want {
-            if let Err(e) = sim.advance() {
-                panic!("{e}");
-            }
-            h = sim.time_s() - t_last;
-            t_last = sim.time_s();
+    // every step taken: (start, size)
+    let mut steps: Vec<(f64, f64)> = Vec::new();
+    let mut over = false;
+    let mut advance = |sim: &mut Simulation, steps: &mut Vec<(f64, f64)>| -> bool {
+        let more = match sim.advance() {
+            Ok(canopy_sim::StopReason::End(_)) => false,
+            Ok(_) => true,
+            Err(e) => panic!("{e}"),
+        };
+        if sim.time_s() > t_last {
+            steps.push((t_last, sim.time_s() - t_last));
         }
+        t_last = sim.time_s();
+        more
+    };
+    for t_want in times {
+        while !over && sim.time_s() < t_want {
+            over = !advance(&mut sim, &mut steps);
+        }
+        if over {
+            break;
+        }
+        let h = steps.last().map_or(0.0, |s| s.1);
         let (components, jacobian) = sim.flying_jacobian();
         let all = modes(&components, &jacobian, &|_| true);
         println!(
@@ -144,4 +160,49 @@ fn main() {
             None => println!("  no single body's removal takes the fastest mode away"),
         }
     }
+    while !over {
+        over = !advance(&mut sim, &mut steps);
+    }
+    // the phases: from the start, then from each fired event and touchdown
+    let out = sim.finish();
+    let mut bounds: Vec<(String, f64)> = vec![("start".into(), f64::NEG_INFINITY)];
+    bounds.extend(out.events.iter().map(|e| (e.name.clone(), e.time_s)));
+    bounds.extend(
+        out.touchdowns
+            .iter()
+            .map(|d| (format!("{} lands", d.body), d.time_s)),
+    );
+    bounds.sort_by(|a, b| a.1.total_cmp(&b.1));
+    println!("\nsteps by phase (from the event named to the next one):");
+    println!(
+        "  {:<28} {:>9} {:>6} {:>9} {:>9} {:>9}",
+        "from", "t (s)", "steps", "mean (s)", "min (s)", "max (s)"
+    );
+    for (i, (name, t0)) in bounds.iter().enumerate() {
+        let t1 = bounds.get(i + 1).map_or(f64::INFINITY, |b| b.1);
+        let hs: Vec<f64> = steps
+            .iter()
+            .filter(|(t, _)| *t >= *t0 && *t < t1)
+            .map(|s| s.1)
+            .collect();
+        if hs.is_empty() {
+            continue;
+        }
+        let span = hs.iter().sum::<f64>();
+        println!(
+            "  {name:<28} {:>9.2} {:>6} {:>9.4} {:>9.4} {:>9.4}",
+            t0.max(steps[0].0),
+            hs.len(),
+            span / hs.len() as f64,
+            hs.iter().copied().fold(f64::INFINITY, f64::min),
+            hs.iter().copied().fold(0.0, f64::max),
+        );
+    }
+    println!(
+        "  {:<28} {:>9} {:>6}   (the run's own count: {})",
+        "all",
+        "",
+        steps.len(),
+        out.steps
+    );
 }

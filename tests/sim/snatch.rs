@@ -228,4 +228,18 @@ fn the_jacobian_of_a_taut_riser_has_the_oscillator_s_eigenvalues() {
             && (fastest.im.abs() - expected.im).abs() < 1e-6 * expected.norm(),
         "fastest eigenvalue {fastest}, the oscillator's {expected}"
     );
+    // the diagnosis leaves the run as it was: it goes on exactly as an undiagnosed one
+    let (mut undiagnosed, _) = two_masses_on_a_riser();
+    undiagnosed.method = dopri(1e-9, 1e-9, 0.01);
+    let mut twin = Simulation::new(undiagnosed).unwrap();
+    while twin.time_s() < sim.time_s() {
+        twin.advance().expect("run failed");
+    }
+    for _ in 0..50 {
+        sim.advance().expect("run failed");
+        twin.advance().expect("run failed");
+    }
+    assert_eq!(sim.time_s(), twin.time_s());
+    assert_eq!(sim.body_state(BodyId(1)), twin.body_state(BodyId(1)));
+    assert_eq!(sim.line_tension(line), twin.line_tension(line));
 }

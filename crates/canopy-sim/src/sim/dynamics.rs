@@ -598,6 +598,9 @@ impl super::Simulation {
             .collect();
         let n = components.len();
         let mut jacobian = vec![0.0; n * n];
+        // the run's own evaluation is put back afterwards, so a diagnosed run goes on as if
+        // undisturbed
+        let kept = self.eval.clone();
         let mut y = self.y.clone();
         let (mut f_plus, mut f_minus) = (vec![0.0; y.len()], vec![0.0; y.len()]);
         for (j, &c) in components.iter().enumerate() {
@@ -626,8 +629,7 @@ impl super::Simulation {
                 jacobian[i * n + j] = (f_plus[r] - f_minus[r]) / (2.0 * d);
             }
         }
-        // leave the evaluation as the current state's
-        self.refresh_derivative();
+        self.eval = kept;
         (components, jacobian)
     }
 }
