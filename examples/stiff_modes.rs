@@ -15,7 +15,7 @@
 //! cargo run --release --example stiff_modes -- scenarios/single-chute-descent.yaml 30 60
 //! ```
 
-use canopy_sim::Simulation;
+use canopy_sim::{BodyId, Simulation};
 use nalgebra::{Complex, DMatrix};
 
 /// Dormand-Prince 5(4)'s stability polynomial (the 5th-order solution's): the Taylor series of
@@ -53,12 +53,12 @@ fn stability_limit_s(lambda: Complex<f64>) -> f64 {
 
 /// Eigenvalues of the Jacobian restricted to the components `keep` accepts, fastest first.
 fn modes(
-    components: &[usize],
+    components: &[(BodyId, usize)],
     jacobian: &[f64],
-    keep: &dyn Fn(usize) -> bool,
+    keep: &dyn Fn(BodyId) -> bool,
 ) -> Vec<Complex<f64>> {
     let n = components.len();
-    let kept: Vec<usize> = (0..n).filter(|&i| keep(components[i])).collect();
+    let kept: Vec<usize> = (0..n).filter(|&i| keep(components[i].0)).collect();
     if kept.is_empty() {
         return Vec::new();
     }
@@ -94,8 +94,6 @@ fn main() {
         .map(|b| b.name.clone())
         .collect();
     let mut sim = Simulation::new(loaded.scenario).unwrap_or_else(|e| panic!("{e}"));
-    // the same slot count as the simulator's state layout (13 per body)
-    const SLOTS: usize = 13;
     let mut t_last = sim.time_s();
     // every step taken: (start, size)
     let mut steps: Vec<(f64, f64)> = Vec::new();
@@ -149,14 +147,14 @@ fn main() {
             );
         }
         let Some(fastest) = all.first() else { continue };
-        let owner = (0..names.len())
-            .filter(|b| components.contains(&(SLOTS * b)))
-            .find(|&b| {
-                let rest = modes(&components, &jacobian, &|c| c / SLOTS != b);
-                rest.first().is_none_or(|r| r.norm() < 0.9 * fastest.norm())
-            });
+        let mut flying: Vec<BodyId> = components.iter().map(|c| c.0).collect();
+        flying.dedup();
+        let owner = flying.into_iter().find(|&b| {
+            let rest = modes(&components, &jacobian, &|c| c != b);
+            rest.first().is_none_or(|r| r.norm() < 0.9 * fastest.norm())
+        });
         match owner {
-            Some(b) => println!("  the fastest mode goes with body '{}'", names[b]),
+            Some(b) => println!("  the fastest mode goes with body '{}'", names[b.0]),
             None => println!("  no single body's removal takes the fastest mode away"),
         }
     }

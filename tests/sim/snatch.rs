@@ -215,6 +215,11 @@ fn the_jacobian_of_a_taut_riser_has_the_oscillator_s_eigenvalues() {
     let (components, jacobian) = sim.flying_jacobian();
     let n = components.len();
     assert_eq!(n, 26, "two bodies of 13 components");
+    assert_eq!(
+        components[13],
+        (BodyId(1), 0),
+        "the canopy's position first"
+    );
     let m = nalgebra::DMatrix::from_row_slice(n, n, &jacobian);
     let fastest = m
         .complex_eigenvalues()

@@ -12,6 +12,7 @@
 //! state cut there and the event applied; observers and the history read the result.
 
 mod actions;
+mod diagnostics;
 mod dynamics;
 mod error;
 mod events;

@@ -111,12 +111,10 @@ struct Asleep {
 struct PairTopology {
     /// Both landed, or one landed with a line joining them ([`pair_over`]).
     over: bool,
-    /// A body-line pair whose line has geometry to sample: connected, deployed and not
-    /// attached to the body (always true for a body-body pair).
-    line_sampled: bool,
-    /// Whether there is a pair to sample: both bodies created, and a line with geometry.
-    /// Skipping the others before any work matters: before the separations they are three in
-    /// four of an MSL nominal's pair samples.
+    /// Whether there is a pair to sample: both bodies created, or the body created and a line
+    /// with geometry (connected, deployed and not attached to the body). The others are
+    /// skipped before any work: before the separations they are three in four of an MSL
+    /// nominal's pair samples.
     sampled: bool,
 }
 
@@ -240,23 +238,17 @@ impl Simulation {
                     peak_m: f64::NEG_INFINITY,
                 };
             }
-            let line_sampled = match pair.other {
-                Other::Body(_) => true,
-                Other::Line(l) => {
-                    discrete.line_connected[l]
-                        && line_deployed(scenario, discrete, l)
-                        && !line_attached_to(scenario, discrete, l, pair.body)
-                }
-            };
             let created = |b: usize| discrete.bodies[b].active;
             pair.topology = PairTopology {
                 over: pair_over(scenario, discrete, pair),
-                line_sampled,
-                sampled: line_sampled
-                    && created(pair.body)
+                sampled: created(pair.body)
                     && match pair.other {
                         Other::Body(o) => created(o),
-                        Other::Line(_) => true,
+                        Other::Line(l) => {
+                            discrete.line_connected[l]
+                                && line_deployed(scenario, discrete, l)
+                                && !line_attached_to(scenario, discrete, l, pair.body)
+                        }
                     },
             };
         }

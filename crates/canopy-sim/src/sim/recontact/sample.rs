@@ -105,7 +105,7 @@ impl Simulation {
 
     /// The pair's geometry, or none if a member is absent.
     fn pair_sample(&self, pair: &PairWatch, kin: &Kinematics) -> Option<Sample> {
-        if !self.discrete.bodies[pair.body].active {
+        if !pair.topology.sampled {
             return None;
         }
         let (a, cm_a, v_cm_a, omega_a, spin_a) = self.placed_body(pair.body, kin);
@@ -116,16 +116,10 @@ impl Simulation {
         }
         let (b, motion, spin_b) = match pair.other {
             Other::Body(o) => {
-                if !self.discrete.bodies[o].active {
-                    return None;
-                }
                 let (placed, cm, v, omega, spin) = self.placed_body(o, kin);
                 (placed, Motion::Rigid(cm, v, omega), spin)
             }
             Other::Line(l) => {
-                if !pair.topology.line_sampled {
-                    return None;
-                }
                 let line = &self.scenario.lines[l];
                 let (pa, v_a) = self.line_end(&line.a, kin)?;
                 let (pb, v_b) = self.line_end(&line.b, kin)?;
