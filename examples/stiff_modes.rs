@@ -162,6 +162,7 @@ fn main() {
         over = !advance(&mut sim, &mut steps);
     }
     // the phases: from the start, then from each fired event and touchdown
+    let rejected = sim.solver_stats().rejected;
     let out = sim.finish();
     let mut bounds: Vec<(String, f64)> = vec![("start".into(), f64::NEG_INFINITY)];
     bounds.extend(out.events.iter().map(|e| (e.name.clone(), e.time_s)));
@@ -197,7 +198,7 @@ fn main() {
         );
     }
     println!(
-        "  {:<28} {:>9} {:>6}   (the run's own count: {})",
+        "  {:<28} {:>9} {:>6}   (the run's own count: {}; {rejected} steps rejected)",
         "all",
         "",
         steps.len(),
