@@ -103,9 +103,10 @@ fn compare(
     // where each body lands: the ground distance between the two runs' touchdown points
     for (x, y) in a.touchdowns.iter().zip(&b.touchdowns) {
         let err = (x.downrange_m - y.downrange_m).hypot(x.crossrange_m - y.crossrange_m);
+        // keyed "<body> point" and "<body> speed", which no body's name can make collide
         note(
             landings,
-            x.body.clone(),
+            format!("{} point", x.body),
             err,
             run,
             x.downrange_m,

@@ -204,13 +204,17 @@ fn the_riser_going_taut_and_slack_are_located_at_ordinary_tolerances() {
 #[test]
 fn the_jacobian_of_a_taut_riser_has_the_oscillator_s_eigenvalues() {
     let osc = Oscillator::new();
-    let (mut sc, line) = two_masses_on_a_riser();
-    sc.method = dopri(1e-9, 1e-9, 0.01);
-    let mut sim = Simulation::new(sc).unwrap();
-    let t_ls = (L0 - D0) / V0;
-    while sim.time_s() < t_ls + 0.02 {
-        sim.advance().expect("run failed");
-    }
+    // the run 0.02 s after line stretch, taut
+    let taut = || {
+        let (mut sc, line) = two_masses_on_a_riser();
+        sc.method = dopri(1e-9, 1e-9, 0.01);
+        let mut sim = Simulation::new(sc).unwrap();
+        while sim.time_s() < (L0 - D0) / V0 + 0.02 {
+            sim.advance().expect("run failed");
+        }
+        (sim, line)
+    };
+    let (mut sim, line) = taut();
     assert!(sim.line_tension(line) > 0.0, "the riser is taut");
     let (components, jacobian) = sim.flying_jacobian();
     let n = components.len();
@@ -234,12 +238,8 @@ fn the_jacobian_of_a_taut_riser_has_the_oscillator_s_eigenvalues() {
         "fastest eigenvalue {fastest}, the oscillator's {expected}"
     );
     // the diagnosis leaves the run as it was: it goes on exactly as an undiagnosed one
-    let (mut undiagnosed, _) = two_masses_on_a_riser();
-    undiagnosed.method = dopri(1e-9, 1e-9, 0.01);
-    let mut twin = Simulation::new(undiagnosed).unwrap();
-    while twin.time_s() < sim.time_s() {
-        twin.advance().expect("run failed");
-    }
+    let (mut twin, _) = taut();
+    assert_eq!(sim.time_s(), twin.time_s());
     for _ in 0..50 {
         sim.advance().expect("run failed");
         twin.advance().expect("run failed");
