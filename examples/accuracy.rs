@@ -14,7 +14,7 @@
 //! the 100 x tighter run. The exit status is 0 either way: this measures, the tests gate.
 
 use canopy_campaign::Campaign;
-use canopy_sim::{AbsoluteTolerances, Action, Method, RunOutput, Scenario, Simulation};
+use canopy_sim::{RunOutput, Simulation};
 use std::collections::BTreeMap;
 
 /// Worst error of one figure over the runs: (error, run, value, reference).
@@ -23,41 +23,6 @@ type Worst = BTreeMap<String, (f64, u64, f64, f64)>;
 /// Every run's error of each load figure, for its median and 95th percentile: a figure whose
 /// worst run stands far above its median is ill-conditioned there, not badly integrated.
 type AllErrors = BTreeMap<String, Vec<f64>>;
-
-/// The method and tolerances 100 times tighter (rtol and every atol; RK4's step by the
-/// fourth root).
-fn tighten_method(method: &mut Method, atol_by_kind: &mut Option<AbsoluteTolerances>) {
-    match method {
-        Method::DormandPrince(a) | Method::RosenbrockW(a) => {
-            a.rtol /= 100.0;
-            a.atol /= 100.0;
-        }
-        Method::Rk4 { step_s } => *step_s /= 100f64.powf(0.25),
-    }
-    if let Some(k) = atol_by_kind {
-        k.position_m /= 100.0;
-        k.velocity_mps /= 100.0;
-        k.attitude /= 100.0;
-        k.rate_radps /= 100.0;
-    }
-}
-
-/// The scenario with its integrator, and every integrator an event switches to, tightened.
-fn tighten(mut sc: Scenario) -> Scenario {
-    tighten_method(&mut sc.method, &mut sc.atol_by_kind);
-    for e in &mut sc.events {
-        for a in &mut e.actions {
-            if let Action::SetIntegrator {
-                method,
-                atol_by_kind,
-            } = a
-            {
-                tighten_method(method, atol_by_kind);
-            }
-        }
-    }
-    sc
-}
 
 fn note(w: &mut Worst, key: String, err: f64, run: u64, x: f64, y: f64) {
     let e = w.entry(key).or_insert((0.0, run, x, y));
@@ -165,7 +130,7 @@ fn main() {
                         let t0 = std::time::Instant::now();
                         let a = Simulation::new(sc.clone()).and_then(|s| s.run());
                         let t1 = std::time::Instant::now();
-                        let b = Simulation::new(tighten(sc)).and_then(|s| s.run());
+                        let b = Simulation::new(sc.tightened(100.0)).and_then(|s| s.run());
                         t_shipped += (t1 - t0).as_secs_f64();
                         t_tight += t1.elapsed().as_secs_f64();
                         match (a, b) {

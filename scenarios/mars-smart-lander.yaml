@@ -303,6 +303,24 @@ events:
     trigger: {quantity: line_extension_m, line: supersonic_riser, above: 0.0}
     actions:
       - start_inflation: supersonic_chute
+  # Under an open chute the supersonic chute's axial mode on its riser (30 rad/s, damping ratio
+  # ~0.2) holds any explicit method to its stability boundary, long after the snatch has damped
+  # out. Along that mode's ray the classical RK4's region reaches as far as Dormand-Prince's, for
+  # four right-hand sides a step instead of six, so the steady descents are flown by RK4(3)
+  # (docs/scenario-format.md#choosing-the-integrator). The snatches and openings, and the entry,
+  # stay with Dormand-Prince: each switch comes 3 s after a line stretch, twice the slowest
+  # dispersed fill (subsonic: n D / v = 10 x 24 m / ~165 m/s = 1.5 s), and the subsonic deploy
+  # hands the run back. rtol 3e-6 / atol 3e-5 is the tightest of those measured at which the
+  # step reaches the boundary (1e-6: 0.065 s mean after the heatshield jettison, against
+  # 0.075 s; 1e-5 gains 0.7 % more). On 200 dispersed runs, against the same runs with every
+  # method 100x tighter (`cargo run --release --example accuracy`), loads and clearances are
+  # as accurate as under Dormand-Prince throughout, for 10 % fewer instructions per run (README,
+  # Performance, fifth session of 2026-12-18).
+  supersonic_descent:
+    after: supersonic_line_stretch
+    trigger: {quantity: time_since, event: supersonic_line_stretch, above: 3.0}
+    actions:
+      - set_integrator: {method: rk43, rtol: 3.0e-6, atol: 3.0e-5, max_step_s: 2.0}
   subsonic_deploy:
     after: supersonic_line_stretch
     trigger: {quantity: mach, body: lander, below: 0.8}     # paper
@@ -320,11 +338,18 @@ events:
           from: lander
           body: subsonic_chute
           push: {axis: [-1.0, 0.0, 0.0], speed_mps: 36.576}  # assumption: same mortar as the supersonic chute
+      # the subsonic snatch and opening under Dormand-Prince again: the `integrator` below
+      - set_integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
   subsonic_line_stretch:
     after: subsonic_deploy
     trigger: {quantity: line_extension_m, line: subsonic_riser, above: 0.0}
     actions:
       - start_inflation: subsonic_chute
+  subsonic_descent:            # as supersonic_descent, above
+    after: subsonic_line_stretch
+    trigger: {quantity: time_since, event: subsonic_line_stretch, above: 3.0}
+    actions:
+      - set_integrator: {method: rk43, rtol: 3.0e-6, atol: 3.0e-5, max_step_s: 2.0}
   heatshield_jettison:         # paper: after the subsonic chute is fully deployed
     trigger: {quantity: time_since, event: subsonic_line_stretch, above: 5.0}   # assumption: fill + 4 s
     actions:
@@ -430,7 +455,8 @@ requirements:                  # checked by `canopy run --check` / `canopy check
   - {column: "line.*.peak_n", max: 222000.0}
   - {column: "recontact.lander.*.min_clearance_m", min: 0.0}       # no recontact with the lander
   - {column: "touchdown.lander.speed_mps", percentile: 99, max: 3.0}   # powered descent (issue 3)
-# Dormand-Prince throughout. ROS34PW2 at atol 1e-3 from the heatshield jettison on was measured
+# Dormand-Prince, but for the descents under open chutes (RK4(3), events above). ROS34PW2 at
+# atol 1e-3 from the heatshield jettison on was measured
 # 21 % faster, but it moved touchdown speeds by up to 1.5 m/s (one run's backshell and
 # supersonic chute fell into a flapping mode), and at atol 1e-4 it is no faster (README,
 # Performance, third session of 2026-12-18)

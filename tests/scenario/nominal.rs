@@ -159,13 +159,8 @@ fn peak_loads_hold_at_a_tolerance_100_times_tighter() {
     // 0.5 % of the same run integrated with rtol and atol 100 times smaller. The snatch peak,
     // a spike of ~0.1 s sampled at accepted steps, is held to 1 %.
     let (sc, out) = nominal();
-    let mut tight = sc.clone();
-    if let canopy_sim::Method::DormandPrince(a) = &mut tight.method {
-        a.rtol /= 100.0;
-        a.atol /= 100.0;
-    } else {
-        panic!("the nominal scenario uses the adaptive integrator");
-    }
+    // every method the run uses: the base integrator and those its events switch to
+    let tight = sc.clone().tightened(100.0);
     let reference = Simulation::new(tight).unwrap().run().unwrap();
     for (a, b) in out.lines.iter().zip(&reference.lines) {
         for (name, x, y, tol) in [

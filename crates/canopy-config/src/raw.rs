@@ -592,10 +592,11 @@ pub struct RawReference {
 pub enum RawIntegrator {
     Dopri5(RawAdaptive),
     Ros34pw2(RawAdaptive),
+    Rk43(RawAdaptive),
     Rk4 { step_s: f64 },
 }
 
-/// The settings of an adaptive method (`dopri5`, `ros34pw2`).
+/// The settings of an adaptive method (`dopri5`, `rk43`, `ros34pw2`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawAdaptive {

@@ -390,7 +390,7 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
 /// `integrator` block or a `set_integrator` action (checked by `Scenario::validate`).
 fn method(m: &RawIntegrator) -> (Method, Option<canopy_sim::AbsoluteTolerances>) {
     match m {
-        RawIntegrator::Dopri5(a) | RawIntegrator::Ros34pw2(a) => {
+        RawIntegrator::Dopri5(a) | RawIntegrator::Ros34pw2(a) | RawIntegrator::Rk43(a) => {
             let kinds = [
                 a.atol_position_m,
                 a.atol_velocity_mps,
@@ -416,10 +416,10 @@ fn method(m: &RawIntegrator) -> (Method, Option<canopy_sim::AbsoluteTolerances>)
                 min_step_s: a.min_step_s.unwrap_or(default.min_step_s),
                 max_step_s: a.max_step_s.unwrap_or(default.max_step_s),
             };
-            let method = if matches!(m, RawIntegrator::Ros34pw2(_)) {
-                Method::RosenbrockW(settings)
-            } else {
-                Method::DormandPrince(settings)
+            let method = match m {
+                RawIntegrator::Ros34pw2(_) => Method::RosenbrockW(settings),
+                RawIntegrator::Rk43(_) => Method::Rk43(settings),
+                _ => Method::DormandPrince(settings),
             };
             (method, by_kind)
         }

@@ -1,5 +1,6 @@
-//! Integrators: adaptive Dormand-Prince 5(4) and fixed-step RK4 (explicit), and the adaptive
-//! Rosenbrock-W 3(2) method ROS34PW2 for stiff lines (linearly implicit, `rosenbrock`).
+//! Integrators: adaptive Dormand-Prince 5(4), adaptive RK4(3) (`rk43`) and fixed-step RK4
+//! (explicit), and the adaptive Rosenbrock-W 3(2) method ROS34PW2 for stiff lines (linearly
+//! implicit, `rosenbrock`).
 //!
 //! Dormand & Prince (1980), J. Comp. Appl. Math. 6(1); coefficients and step-size control as in
 //! Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4-5 (FSAL, 5th-order propagation, error norm
@@ -8,70 +9,32 @@
 //! The caller owns time, state and the derivative at the start of each step, so events can be
 //! located inside an accepted step on its continuous extension ([`DenseStep`], `dense`).
 
-/// Tolerances and step limits of an error-controlled method.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Adaptive {
-    /// Relative tolerance (velocities, attitudes, rates).
-    pub rtol: f64,
-    /// Absolute tolerance, in SI units of each state component.
-    pub atol: f64,
-    /// First step, s.
-    pub initial_step_s: f64,
-    /// Smallest step before the run fails, s.
-    pub min_step_s: f64,
-    /// Largest step, s.
-    pub max_step_s: f64,
-}
-
-impl Default for Adaptive {
-    fn default() -> Self {
-        Adaptive {
-            rtol: 1e-8,
-            atol: 1e-6,
-            initial_step_s: 1e-3,
-            min_step_s: 1e-10,
-            max_step_s: 1.0,
+/// One stage's update over the live runs: `$out[i] = expr` with `y`, `f0` and every stage
+/// named re-sliced to the run, so the loop body carries no bounds checks.
+macro_rules! live_stage {
+    ($runs:expr, $y_all:expr, $f0_all:expr, $out:expr, |$i:ident, $y:ident, $f0:ident $(, $k:ident)*| $e:expr) => {
+        for &(a, b) in $runs {
+            let out = &mut $out[a..b];
+            let $y = &$y_all[a..b];
+            #[allow(unused_variables)] // a stage may not read the first one
+            let $f0 = &$f0_all[a..b];
+            $(let $k = &$k[a..b];)*
+            for $i in 0..out.len() {
+                out[$i] = $e;
+            }
         }
-    }
-}
-
-/// Integration method.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Method {
-    /// Dormand-Prince 5(4) with error control.
-    DormandPrince(Adaptive),
-    /// ROS34PW2 Rosenbrock-W 3(2) with error control (L-stable: its step is not held to the
-    /// lines' stiff modes).
-    RosenbrockW(Adaptive),
-    /// Classical fourth-order Runge-Kutta at a fixed step.
-    Rk4 {
-        /// Step, s.
-        step_s: f64,
-    },
-}
-
-impl Default for Method {
-    fn default() -> Self {
-        Method::DormandPrince(Adaptive::default())
-    }
-}
-
-impl Method {
-    /// The tolerances and step limits of an error-controlled method (none for a fixed step).
-    pub fn adaptive(&self) -> Option<&Adaptive> {
-        match self {
-            Method::DormandPrince(a) | Method::RosenbrockW(a) => Some(a),
-            Method::Rk4 { .. } => None,
-        }
-    }
+    };
 }
 
 mod dense;
 mod jacobian;
+mod method;
+mod rk43;
 mod rosenbrock;
 
 pub use dense::DenseStep;
 pub use jacobian::KinematicBlock;
+pub use method::{AbsoluteTolerances, Adaptive, Method};
 
 /// A first-order system `y' = f(t, y)`.
 pub trait OdeSystem {
@@ -142,34 +105,6 @@ const E4: f64 = 71.0 / 1920.0;
 const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
-
-/// Absolute tolerances of the adaptive method by kind of state, in SI units of each kind.
-///
-/// Positions are planet-centred (~3.4e6 m), so they carry no relative tolerance and this is
-/// their whole tolerance; the other kinds add `rtol` times their magnitude.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AbsoluteTolerances {
-    /// Centre-of-mass position, m.
-    pub position_m: f64,
-    /// Centre-of-mass velocity, m/s.
-    pub velocity_mps: f64,
-    /// Attitude quaternion components (dimensionless; 1e-6 is about 2e-6 rad).
-    pub attitude: f64,
-    /// Body rates, rad/s.
-    pub rate_radps: f64,
-}
-
-impl AbsoluteTolerances {
-    /// The same tolerance for every kind.
-    pub fn uniform(atol: f64) -> Self {
-        AbsoluteTolerances {
-            position_m: atol,
-            velocity_mps: atol,
-            attitude: atol,
-            rate_radps: atol,
-        }
-    }
-}
 
 /// Counters of integrator work.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -292,7 +227,7 @@ impl Solver {
     pub fn reset_step(&mut self) {
         self.jacobian.invalidate();
         self.h_next = match self.method {
-            Method::DormandPrince(a) | Method::RosenbrockW(a) => a.initial_step_s,
+            Method::DormandPrince(a) | Method::RosenbrockW(a) | Method::Rk43(a) => a.initial_step_s,
             Method::Rk4 { step_s } => step_s,
         };
     }
@@ -333,11 +268,23 @@ impl Solver {
                 min_step_s,
                 max_step_s,
                 ..
+            })
+            | Method::Rk43(Adaptive {
+                min_step_s,
+                max_step_s,
+                ..
             }) => {
                 let implicit = matches!(self.method, Method::RosenbrockW(_));
-                // the error estimate's order plus one: 5 for DOPRI5's 4th-order one, 3 for
-                // ROS34PW2's 2nd-order one
-                let exponent = if implicit { 1.0 / 3.0 } else { 0.2 };
+                let rk43 = matches!(self.method, Method::Rk43(_));
+                // the error estimate's order plus one: 5 for DOPRI5's 4th-order one, 4 for
+                // RK4(3)'s 3rd-order one, 3 for ROS34PW2's 2nd-order one
+                let exponent = if implicit {
+                    1.0 / 3.0
+                } else if rk43 {
+                    0.25
+                } else {
+                    0.2
+                };
                 let mut h = self.h_next.min(max_step_s);
                 let mut rejected = false;
                 loop {
@@ -347,6 +294,8 @@ impl Solver {
                     }
                     let err = if implicit {
                         self.rosenbrock(sys, t, y, f0, h, y_new)
+                    } else if rk43 {
+                        self.rk43(sys, t, y, f0, h, y_new)
                     } else {
                         self.dopri(sys, t, y, f0, h, y_new)
                     };
@@ -383,6 +332,12 @@ impl Solver {
                             // cubic Hermite through both ends: third order, as the method
                             self.dense
                                 .set_hermite(t, h, y, f0, y_new, f_new, &self.live_runs);
+                        } else if rk43 {
+                            // FSAL: the last stage is f(t + h, y_new); cubic Hermite through
+                            // both ends, third order like the embedded solution
+                            f_new.copy_from_slice(&self.k[6]);
+                            self.dense
+                                .set_hermite(t, h, y, f0, y_new, &self.k[6], &self.live_runs);
                         } else {
                             // FSAL: k7 is f(t + h, y_new)
                             f_new.copy_from_slice(&self.k[6]);
@@ -432,6 +387,8 @@ impl Solver {
                         // ROS34PW2 left its error vector in `tmp`
                         let worst = if implicit {
                             self.worst_of(&self.tmp, y, y_new)
+                        } else if rk43 {
+                            self.worst_rk43(tried, y, y_new)
                         } else {
                             self.worst_component(y, f0, tried, y_new)
                         };
@@ -521,39 +478,25 @@ impl Solver {
         let runs = &self.live_runs;
         tmp.copy_from_slice(y);
         y_out.copy_from_slice(y);
-        // Each stage's update over the live runs: `$out[i] = y[i] + h * (..)` with every
-        // operand re-sliced to the run, so the loop body carries no bounds checks.
-        macro_rules! stage {
-            ($out:expr, |$i:ident, $y:ident, $f0:ident $(, $k:ident)*| $e:expr) => {
-                for &(a, b) in runs {
-                    let out = &mut $out[a..b];
-                    let $y = &y[a..b];
-                    let $f0 = &f0[a..b];
-                    $(let $k = &$k[a..b];)*
-                    for $i in 0..out.len() {
-                        out[$i] = $e;
-                    }
-                }
-            };
-        }
-        stage!(tmp, |i, y, f0| y[i] + h * A21 * f0[i]);
+        live_stage!(runs, y, f0, tmp, |i, y, f0| y[i] + h * A21 * f0[i]);
         sys.rhs(t + C2 * h, tmp, k2);
-        stage!(tmp, |i, y, f0, k2| y[i] + h * (A31 * f0[i] + A32 * k2[i]));
+        live_stage!(runs, y, f0, tmp, |i, y, f0, k2| y[i]
+            + h * (A31 * f0[i] + A32 * k2[i]));
         sys.rhs(t + C3 * h, tmp, k3);
-        stage!(tmp, |i, y, f0, k2, k3| y[i]
+        live_stage!(runs, y, f0, tmp, |i, y, f0, k2, k3| y[i]
             + h * (A41 * f0[i] + A42 * k2[i] + A43 * k3[i]));
         sys.rhs(t + C4 * h, tmp, k4);
-        stage!(tmp, |i, y, f0, k2, k3, k4| y[i]
+        live_stage!(runs, y, f0, tmp, |i, y, f0, k2, k3, k4| y[i]
             + h * (A51 * f0[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]));
         sys.rhs(t + C5 * h, tmp, k5);
-        stage!(tmp, |i, y, f0, k2, k3, k4, k5| y[i]
+        live_stage!(runs, y, f0, tmp, |i, y, f0, k2, k3, k4, k5| y[i]
             + h * (A61 * f0[i]
                 + A62 * k2[i]
                 + A63 * k3[i]
                 + A64 * k4[i]
                 + A65 * k5[i]));
         sys.rhs(t + h, tmp, k6);
-        stage!(y_out, |i, y, f0, k3, k4, k5, k6| y[i]
+        live_stage!(runs, y, f0, y_out, |i, y, f0, k3, k4, k5, k6| y[i]
             + h * (A71 * f0[i]
                 + A73 * k3[i]
                 + A74 * k4[i]

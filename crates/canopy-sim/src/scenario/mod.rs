@@ -537,6 +537,27 @@ impl Scenario {
         self.lines.iter().position(|l| l.name == name).map(LineId)
     }
 
+    /// The scenario with its integrator, and every integrator an event switches to, `factor`
+    /// times tighter: rtol and every atol divided by it, a fixed RK4 step by its fourth root
+    /// (a convergence check: the accuracy example, the tests against a tight run).
+    pub fn tightened(mut self, factor: f64) -> Self {
+        self.method = self.method.tightened(factor);
+        self.atol_by_kind = self.atol_by_kind.map(|k| k.tightened(factor));
+        for event in &mut self.events {
+            for action in &mut event.actions {
+                if let Action::SetIntegrator {
+                    method,
+                    atol_by_kind,
+                } = action
+                {
+                    *method = method.tightened(factor);
+                    *atol_by_kind = atol_by_kind.map(|k| k.tightened(factor));
+                }
+            }
+        }
+        self
+    }
+
     /// Looks an event up by name.
     pub fn event_id(&self, name: &str) -> Option<EventId> {
         self.events.iter().position(|e| e.name == name).map(EventId)

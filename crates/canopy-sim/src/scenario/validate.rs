@@ -27,7 +27,7 @@ fn check_method(
 ) -> Result<(), ScenarioError> {
     let field = |f: &str| format!("{prefix}.{f}");
     match *method {
-        Method::DormandPrince(a) | Method::RosenbrockW(a) => {
+        Method::DormandPrince(a) | Method::RosenbrockW(a) | Method::Rk43(a) => {
             positive(field("rtol"), a.rtol)?;
             positive(field("atol"), a.atol)?;
             if let Some(k) = atol_by_kind {

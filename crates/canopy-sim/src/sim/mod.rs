@@ -546,7 +546,9 @@ impl Simulation {
                 time_s: t_s,
                 step_s: h_s,
                 floor_s: match self.solver.method() {
-                    Method::DormandPrince(a) | Method::RosenbrockW(a) => a.min_step_s,
+                    Method::DormandPrince(a) | Method::RosenbrockW(a) | Method::Rk43(a) => {
+                        a.min_step_s
+                    }
                     Method::Rk4 { step_s } => step_s,
                 },
                 what: self.describe_component(worst),
