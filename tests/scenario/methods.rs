@@ -1,12 +1,14 @@
-//! The two adaptive methods against each other on the tutorial scenario
-//! (`scenarios/single-chute-descent.yaml`): ROS34PW2 (Rosenbrock-W, third order, L-stable) at
-//! rtol 1e-7, atol 1e-6 against Dormand-Prince 5(4) at 100 x tighter, as shipped and with the
-//! riser 10 x and 100 x stiffer (where the explicit method's step is held to the line mode).
-//! Two methods of different order and stability sharing no stage agree only if both solve the
-//! same equations: loads within 0.02 % (issue 16 asks 0.5 % of the shipped method), the
-//! closest approach within 0.01 m, touchdown within 0.01 m. Measured when written: 6e-5,
-//! 0.003 m and 0.2 mm at worst (the 100 x stiffer riser's opening load, the shipped one's
-//! clearance and the 100 x stiffer one's touchdown).
+//! The adaptive methods against each other. On the tutorial scenario
+//! (`scenarios/single-chute-descent.yaml`): ROS34PW2 (Rosenbrock-W, third order, L-stable) and
+//! RK4(3) (explicit, fourth order) at rtol 1e-7, atol 1e-6 against Dormand-Prince 5(4) at 100 x
+//! tighter, as shipped and with the riser 10 x and 100 x stiffer (where the explicit methods'
+//! step is held to the line mode). Two methods of different order and stability sharing no
+//! stage agree only if both solve the same equations: loads within 0.02 % (issue 16 asks 0.5 %
+//! of the shipped method), the closest approach within 0.01 m, touchdown within 0.01 m.
+//! Measured when written: 6e-5, 0.003 m and 0.2 mm at worst for ROS34PW2 (the 100 x stiffer
+//! riser's opening load, the shipped one's clearance and the 100 x stiffer one's touchdown).
+//! On the Mars Smart Lander: its descents as shipped under RK4(3) against Dormand-Prince
+//! throughout at 100 x tighter.
 
 use super::repo;
 use canopy_sim::line::TensionLaw;
@@ -110,6 +112,15 @@ fn agree(
 }
 
 #[test]
+fn rk43_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_stiffness() {
+    for stiffer in [1.0, 10.0] {
+        let reference = tutorial(stiffer, Method::DormandPrince, 100.0);
+        let out = tutorial(stiffer, Method::Rk43, 1.0);
+        agree(&out, &reference, stiffer, 2e-4, 0.01, 0.01);
+    }
+}
+
+#[test]
 fn rosenbrock_w_agrees_with_tight_dormand_prince_on_the_tutorial_at_any_riser_stiffness() {
     for stiffer in [1.0, 10.0, 100.0] {
         let reference = tutorial(stiffer, Method::DormandPrince, 100.0);
@@ -179,5 +190,111 @@ fn a_run_switched_to_rosenbrock_w_and_back_lands_where_tight_dormand_prince_does
         shipped.rhs_evals,
         out.rhs_evals,
         explicit.rhs_evals
+    );
+}
+
+/// The Mars Smart Lander as shipped flies its descents under open chutes by RK4(3) at rtol
+/// 3e-6 (`supersonic_descent`, `subsonic_descent`). Against the same run under Dormand-Prince
+/// throughout at rtol 1e-9 (every switch taken out): peak and opening loads within issue 16's
+/// 0.5 % (the snatch, a ~0.1 s spike, within 1 %, as in `nominal.rs`), closest approaches
+/// below 10 m within its 0.05 m; touchdown speeds within 0.01 m/s, and touchdown points no
+/// more than 0.5 m further off than Dormand-Prince throughout at the shipped tolerance lands
+/// them (both carry the entry's error, 3.1 m on the nominal). Measured when written: loads
+/// within 0.041 %, clearances within 4e-8 m, 1.4 mm further off at most, speeds within
+/// 0.0023 m/s (the heatshield's). And the switches do what they are for: at least 10 % fewer
+/// right-hand sides than Dormand-Prince throughout at the shipped tolerance (13 979 against
+/// 16 621 when written).
+#[test]
+fn the_msl_descents_under_rk43_agree_with_tight_dormand_prince_throughout() {
+    let msl = canopy_config::load_scenario(&repo("scenarios/mars-smart-lander.yaml"))
+        .unwrap()
+        .scenario;
+    let switches = |sc: &Scenario| {
+        sc.events
+            .iter()
+            .flat_map(|e| &e.actions)
+            .filter_map(|a| match a {
+                Action::SetIntegrator { method, .. } => Some(*method),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        switches(&msl)
+            .iter()
+            .filter(|m| matches!(m, Method::Rk43(_)))
+            .count(),
+        2
+    );
+    // Dormand-Prince throughout: each switch taken out (its event kept, so no index moves)
+    let mut explicit = msl.clone();
+    for e in &mut explicit.events {
+        e.actions
+            .retain(|a| !matches!(a, Action::SetIntegrator { .. }));
+    }
+    assert!(switches(&explicit).is_empty());
+    let shipped = Simulation::new(msl).unwrap().run().unwrap();
+    let reference = Simulation::new(explicit.clone().tightened(100.0))
+        .unwrap()
+        .run()
+        .unwrap();
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    for (l, r) in shipped.lines.iter().zip(&reference.lines) {
+        for (what, a, b, tol) in [
+            ("snatch", l.snatch_peak_n, r.snatch_peak_n, 0.01),
+            ("opening", l.opening_peak_n, r.opening_peak_n, 0.005),
+            ("peak", l.peak_n, r.peak_n, 0.005),
+        ] {
+            assert!(rel(a, b) < tol, "{} {what} {a} N vs {b} N", l.line);
+        }
+    }
+    assert_eq!(shipped.clearances.len(), reference.clearances.len());
+    for (c, r) in shipped.clearances.iter().zip(&reference.clearances) {
+        if r.min_clearance_m < 10.0 {
+            let e = (c.min_clearance_m - r.min_clearance_m).abs();
+            assert!(
+                e < 0.05,
+                "{}-{}: {} m vs {} m",
+                c.a,
+                c.b,
+                c.min_clearance_m,
+                r.min_clearance_m
+            );
+        }
+    }
+    // where each body lands carries the entry's own error, which both runs share (a few
+    // metres: the entry is Dormand-Prince's at the shipped tolerance in both); what the descents'
+    // method adds to it is held to 0.5 m and 0.01 m/s
+    let dormand_prince = Simulation::new(explicit).unwrap().run().unwrap();
+    assert_eq!(shipped.touchdowns.len(), reference.touchdowns.len());
+    for ((t, d), r) in shipped
+        .touchdowns
+        .iter()
+        .zip(&dormand_prince.touchdowns)
+        .zip(&reference.touchdowns)
+    {
+        let miss = |t: &canopy_sim::Touchdown| {
+            (t.downrange_m - r.downrange_m).hypot(t.crossrange_m - r.crossrange_m)
+        };
+        let (m_shipped, m_explicit) = (miss(t), miss(d));
+        assert!(
+            m_shipped < m_explicit + 0.5,
+            "{} lands {m_shipped} m off, against {m_explicit} m under Dormand-Prince throughout",
+            t.body
+        );
+        let dv = (t.speed_mps - r.speed_mps).abs();
+        assert!(
+            dv < 0.01,
+            "{} lands at {} m/s vs {} m/s",
+            t.body,
+            t.speed_mps,
+            r.speed_mps
+        );
+    }
+    assert!(
+        10 * shipped.rhs_evals < 9 * dormand_prince.rhs_evals,
+        "{} vs {}",
+        shipped.rhs_evals,
+        dormand_prince.rhs_evals
     );
 }
