@@ -8,7 +8,8 @@
 //! ray), and the body that owns the fastest mode: the one whose removal from the Jacobian
 //! (its rows and columns) removes that eigenvalue. Then it runs on to the end and prints the
 //! steps of each phase between fired events: how many, their mean, shortest and longest (a
-//! step cut short by an event or a guidance call counts as taken).
+//! step cut short by an event or a guidance call counts as taken), and the right-hand sides
+//! they took, rejected steps' included (the work a method switch changes).
 //!
 //! ```sh
 //! cargo run --release --example stiff_modes                                 # MSL, its phases
@@ -95,17 +96,19 @@ fn main() {
         .collect();
     let mut sim = Simulation::new(loaded.scenario).unwrap_or_else(|e| panic!("{e}"));
     let mut t_last = sim.time_s();
-    // every step taken: (start, size)
-    let mut steps: Vec<(f64, f64)> = Vec::new();
+    // every step taken: (start, size, right-hand sides it took)
+    let mut steps: Vec<(f64, f64, usize)> = Vec::new();
     let mut over = false;
-    let mut advance = |sim: &mut Simulation, steps: &mut Vec<(f64, f64)>| -> bool {
+    let mut advance = |sim: &mut Simulation, steps: &mut Vec<(f64, f64, usize)>| -> bool {
+        let rhs_before = sim.solver_stats().rhs_evals;
         let more = match sim.advance() {
             Ok(canopy_sim::StopReason::End(_)) => false,
             Ok(_) => true,
             Err(e) => panic!("{e}"),
         };
         if sim.time_s() > t_last {
-            steps.push((t_last, sim.time_s() - t_last));
+            let rhs = sim.solver_stats().rhs_evals - rhs_before;
+            steps.push((t_last, sim.time_s() - t_last, rhs));
         }
         t_last = sim.time_s();
         more
@@ -174,34 +177,36 @@ fn main() {
     bounds.sort_by(|a, b| a.1.total_cmp(&b.1));
     println!("\nsteps by phase (from the event named to the next one):");
     println!(
-        "  {:<28} {:>9} {:>6} {:>9} {:>9} {:>9}",
-        "from", "t (s)", "steps", "mean (s)", "min (s)", "max (s)"
+        "  {:<28} {:>9} {:>6} {:>9} {:>9} {:>9} {:>7}",
+        "from", "t (s)", "steps", "mean (s)", "min (s)", "max (s)", "rhs"
     );
     for (i, (name, t0)) in bounds.iter().enumerate() {
         let t1 = bounds.get(i + 1).map_or(f64::INFINITY, |b| b.1);
-        let hs: Vec<f64> = steps
+        let phase: Vec<&(f64, f64, usize)> = steps
             .iter()
-            .filter(|(t, _)| *t >= *t0 && *t < t1)
-            .map(|s| s.1)
+            .filter(|(t, ..)| *t >= *t0 && *t < t1)
             .collect();
-        if hs.is_empty() {
+        if phase.is_empty() {
             continue;
         }
-        let span = hs.iter().sum::<f64>();
+        let hs = phase.iter().map(|s| s.1);
         println!(
-            "  {name:<28} {:>9.2} {:>6} {:>9.4} {:>9.4} {:>9.4}",
+            "  {name:<28} {:>9.2} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>7}",
             t0.max(steps[0].0),
-            hs.len(),
-            span / hs.len() as f64,
-            hs.iter().copied().fold(f64::INFINITY, f64::min),
-            hs.iter().copied().fold(0.0, f64::max),
+            phase.len(),
+            hs.clone().sum::<f64>() / phase.len() as f64,
+            hs.clone().fold(f64::INFINITY, f64::min),
+            hs.fold(0.0, f64::max),
+            phase.iter().map(|s| s.2).sum::<usize>(),
         );
     }
     println!(
-        "  {:<28} {:>9} {:>6}   (the run's own count: {}; {rejected} steps rejected)",
+        "  {:<28} {:>9} {:>6} {:>39}   (the run's own counts: {} steps, {rejected} rejected, {} right-hand sides)",
         "all",
         "",
         steps.len(),
-        out.steps
+        steps.iter().map(|s| s.2).sum::<usize>(),
+        out.steps,
+        out.rhs_evals
     );
 }
