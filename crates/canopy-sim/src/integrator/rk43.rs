@@ -4,13 +4,18 @@
 //! Why it is here: where a lightly damped stiff mode (a chute bouncing on its riser, 30 rad/s
 //! at a damping ratio of about 0.2) holds an explicit method's step to its stability boundary,
 //! what a step costs is its right-hand sides. Along that mode's ray the classical method's
-//! region reaches `h |λ| = 2.95`, Dormand-Prince's 2.94 (Hairer, Nørsett & Wanner, *Solving
-//! ODEs I*, §IV.2 for both polynomials; `examples/stiff_modes.rs` finds the boundary): the same
+//! region reaches `h |λ| = 2.95`, Dormand-Prince's 2.94 (Hairer & Wanner, *Solving ODEs II*,
+//! §IV.2, for both stability polynomials; `examples/stiff_modes.rs` finds the boundary): the same
 //! step, for four new right-hand sides instead of six. Where accuracy holds the step instead
 //! (an entry, a snatch), Dormand-Prince's fifth order takes longer steps, so a scenario switches
 //! between the two by `set_integrator` (`docs/scenario-format.md#choosing-the-integrator`).
 
 use super::{OdeSystem, Solver};
+
+/// The error estimate of one component, `y_out - ŷ`, from its last two stages.
+fn estimate(h: f64, k4: f64, k5: f64) -> f64 {
+    h / 6.0 * (k4 - k5)
+}
 
 impl Solver {
     /// The component with the largest scaled error of the RK4(3) step of `h` just tried
@@ -19,7 +24,7 @@ impl Solver {
         let [_, _, _, k4, _, _, k5] = &self.k;
         for &(a, b) in &self.live_runs {
             for i in a..b {
-                self.tmp[i] = h / 6.0 * (k4[i] - k5[i]);
+                self.tmp[i] = estimate(h, k4[i], k5[i]);
             }
         }
         self.worst_of(&self.tmp, y, y_out)
@@ -64,7 +69,7 @@ impl Solver {
             let (k4, k5) = (&k4[a..b], &k5[a..b]);
             let (atol, rtol) = (&self.atol[a..b], &self.rtol[a..b]);
             for i in 0..y.len() {
-                let e = h / 6.0 * (k4[i] - k5[i]);
+                let e = estimate(h, k4[i], k5[i]);
                 let sc = atol[i] + rtol[i] * y[i].abs().max(y_out[i].abs());
                 let r = e / sc;
                 sum += r * r;
@@ -77,6 +82,7 @@ impl Solver {
 #[cfg(test)]
 mod tests {
     use super::super::{Adaptive, Method, OdeSystem, Solver};
+    use super::estimate;
 
     /// `z' = λ z` for complex `λ = re + i im`, as two real components.
     struct Complex {
@@ -121,8 +127,8 @@ mod tests {
             .unwrap();
         assert_eq!(taken, h);
         let [_, _, _, k4, _, _, k5] = &solver.k;
-        let estimate = [h / 6.0 * (k4[0] - k5[0]), h / 6.0 * (k4[1] - k5[1])];
-        (y1, estimate, sys.calls, f1)
+        let error = [estimate(h, k4[0], k5[0]), estimate(h, k4[1], k5[1])];
+        (y1, error, sys.calls, f1)
     }
 
     #[test]
@@ -160,12 +166,9 @@ mod tests {
             [m * (im * h).cos(), m * (im * h).sin()]
         };
         let errors = |h: f64| {
-            let (y1, estimate, _, _) = step(re, im, h);
+            let (y1, error, _, _) = step(re, im, h);
             let e = exact(h);
-            (
-                (y1[0] - e[0]).hypot(y1[1] - e[1]),
-                estimate[0].hypot(estimate[1]),
-            )
+            ((y1[0] - e[0]).hypot(y1[1] - e[1]), error[0].hypot(error[1]))
         };
         let (local_1, estimate_1) = errors(0.1);
         let (local_2, estimate_2) = errors(0.05);
