@@ -6,9 +6,10 @@
 //! what a step costs is its right-hand sides. Along that mode's ray the classical method's
 //! region reaches `h |λ| = 2.95`, Dormand-Prince's 2.94 (Hairer & Wanner, *Solving ODEs II*,
 //! §IV.2, for both stability polynomials; `examples/stiff_modes.rs` finds the boundary): the same
-//! step, for four new right-hand sides instead of six. Where accuracy holds the step instead
-//! (an entry, a snatch), Dormand-Prince's fifth order takes longer steps, so a scenario switches
-//! between the two by `set_integrator` (`docs/scenario-format.md#choosing-the-integrator`).
+//! step, for four new right-hand sides instead of six. Where accuracy holds this method's step
+//! (an entry, a snatch), Dormand-Prince's fifth order takes longer steps, and on the negative
+//! real axis its region reaches further (3.3 against 2.79), so a scenario switches between
+//! the two by `set_integrator` (`docs/scenario-format.md#choosing-the-integrator`).
 
 use super::{OdeSystem, Solver};
 
