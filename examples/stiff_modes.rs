@@ -8,8 +8,10 @@
 //! ray), and the body that owns the fastest mode: the one whose removal from the Jacobian
 //! (its rows and columns) removes that eigenvalue. Then it runs on to the end and prints the
 //! steps of each phase between fired events: how many, their mean, shortest and longest (a
-//! step cut short by an event or a guidance call counts as taken), and the right-hand sides
-//! they took, rejected steps' included (the work a method switch changes).
+//! step cut short by an event or a guidance call counts as taken), the right-hand sides
+//! they took, rejected steps' included (the work a method switch changes), and their share of
+//! the run's time: the median over 20 more runs of the scenario, undiagnosed, of the wall time
+//! of each phase's `advance` calls.
 //!
 //! ```sh
 //! cargo run --release --example stiff_modes                                 # MSL, its phases
@@ -94,6 +96,7 @@ fn main() {
         .iter()
         .map(|b| b.name.clone())
         .collect();
+    let scenario = loaded.scenario.clone();
     let mut sim = Simulation::new(loaded.scenario).unwrap_or_else(|e| panic!("{e}"));
     let mut t_last = sim.time_s();
     // every step taken: (start, size, right-hand sides it took)
@@ -175,10 +178,38 @@ fn main() {
             .map(|d| (format!("{} lands", d.body), d.time_s)),
     );
     bounds.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let phase_of = |t: f64| bounds.iter().rposition(|b| b.1 <= t).unwrap_or(0);
+    // each phase's wall time, the median over undiagnosed runs (one run's is noisy)
+    const TIMED_RUNS: usize = 20;
+    let mut timed: Vec<Vec<f64>> = vec![Vec::new(); bounds.len()];
+    for _ in 0..TIMED_RUNS {
+        let mut run = Simulation::new(scenario.clone()).unwrap_or_else(|e| panic!("{e}"));
+        let mut wall = vec![0.0; bounds.len()];
+        loop {
+            let phase = phase_of(run.time_s());
+            let started = std::time::Instant::now();
+            let result = run.advance().unwrap_or_else(|e| panic!("{e}"));
+            wall[phase] += started.elapsed().as_secs_f64();
+            if matches!(result, canopy_sim::StopReason::End(_)) {
+                break;
+            }
+        }
+        for (t, w) in timed.iter_mut().zip(wall) {
+            t.push(w);
+        }
+    }
+    let median_ms: Vec<f64> = timed
+        .iter_mut()
+        .map(|t| {
+            t.sort_by(f64::total_cmp);
+            t[TIMED_RUNS / 2] * 1e3
+        })
+        .collect();
+    let total_ms: f64 = median_ms.iter().sum();
     println!("\nsteps by phase (from the event named to the next one):");
     println!(
-        "  {:<28} {:>9} {:>6} {:>9} {:>9} {:>9} {:>7}",
-        "from", "t (s)", "steps", "mean (s)", "min (s)", "max (s)", "rhs"
+        "  {:<28} {:>9} {:>6} {:>9} {:>9} {:>9} {:>7} {:>8} {:>6}",
+        "from", "t (s)", "steps", "mean (s)", "min (s)", "max (s)", "rhs", "ms", "time"
     );
     for (i, (name, t0)) in bounds.iter().enumerate() {
         let t1 = bounds.get(i + 1).map_or(f64::INFINITY, |b| b.1);
@@ -191,21 +222,24 @@ fn main() {
         }
         let hs = phase.iter().map(|s| s.1);
         println!(
-            "  {name:<28} {:>9.2} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>7}",
+            "  {name:<28} {:>9.2} {:>6} {:>9.4} {:>9.4} {:>9.4} {:>7} {:>8.2} {:>5.1}%",
             t0.max(steps[0].0),
             phase.len(),
             hs.clone().sum::<f64>() / phase.len() as f64,
             hs.clone().fold(f64::INFINITY, f64::min),
             hs.fold(0.0, f64::max),
             phase.iter().map(|s| s.2).sum::<usize>(),
+            median_ms[i],
+            100.0 * median_ms[i] / total_ms,
         );
     }
     println!(
-        "  {:<28} {:>9} {:>6} {:>39}   (the run's own counts: {} steps, {rejected} rejected, {} right-hand sides)",
+        "  {:<28} {:>9} {:>6} {:>39} {:>8.2}   (the run's own counts: {} steps, {rejected} rejected, {} right-hand sides)",
         "all",
         "",
         steps.len(),
         steps.iter().map(|s| s.2).sum::<usize>(),
+        total_ms,
         out.steps,
         out.rhs_evals
     );
