@@ -310,11 +310,12 @@ events:
   # (docs/scenario-format.md#choosing-the-integrator). The snatches and openings, and the entry,
   # stay with Dormand-Prince: each switch comes 3 s after a line stretch, twice the slowest
   # dispersed fill (subsonic: n D / v = 10 x 24 m / ~165 m/s = 1.5 s), and the subsonic deploy
-  # hands the run back. rtol 3e-6 / atol 3e-5 is the tightest of those measured at which the
+  # (some 25 s after the supersonic line stretch, so after this switch) hands the run back to
+  # Dormand-Prince. rtol 3e-6 / atol 3e-5 is the tightest of those measured at which the
   # step reaches the boundary (1e-6: 0.065 s mean after the heatshield jettison, against
   # 0.075 s; 1e-5 gains 0.7 % more). On 200 dispersed runs, against the same runs with every
   # method 100x tighter (`cargo run --release --example accuracy`), loads and clearances are
-  # as accurate as under Dormand-Prince throughout, for 10 % fewer instructions per run (README,
+  # as accurate as under Dormand-Prince throughout, for 12 % fewer instructions per run (README,
   # Performance, fifth session of 2026-12-18).
   supersonic_descent:
     after: supersonic_line_stretch
