@@ -9,12 +9,13 @@
 //! The caller owns time, state and the derivative at the start of each step, so events can be
 //! located inside an accepted step on its continuous extension ([`DenseStep`], `dense`).
 
-/// One stage's update over the live runs: `$out[i] = expr` with `y`, `f0` and every stage
+/// One stage's update (or error vector) over the live runs: `$out[i] = expr` with `y`, `f0` and every stage
 /// named re-sliced to the run, so the loop body carries no bounds checks.
 macro_rules! live_stage {
     ($runs:expr, $y_all:expr, $f0_all:expr, $out:expr, |$i:ident, $y:ident, $f0:ident $(, $k:ident)*| $e:expr) => {
         for &(a, b) in $runs {
             let out = &mut $out[a..b];
+            #[allow(unused_variables)] // an error vector does not read the state
             let $y = &$y_all[a..b];
             #[allow(unused_variables)] // a stage may not read the first one
             let $f0 = &$f0_all[a..b];
@@ -381,17 +382,10 @@ impl Solver {
                         self.jacobian.retry_with_new();
                     }
                     rejected = true;
-                    let tried = h;
                     h *= (SAFETY / fac_error).max(MAX_SHRINK);
                     if h < min_step_s {
-                        // ROS34PW2 left its error vector in `tmp`
-                        let worst = if implicit {
-                            self.worst_of(&self.tmp, y, y_new)
-                        } else if rk43 {
-                            self.worst_rk43(tried, y, y_new)
-                        } else {
-                            self.worst_component(y, f0, tried, y_new)
-                        };
+                        // every method leaves its error vector in `tmp`
+                        let worst = self.worst_of(&self.tmp, y, y_new);
                         return Err(StepFailure::StepTooSmall {
                             t_s: t,
                             h_s: h,
@@ -448,21 +442,23 @@ impl Solver {
         worst.0
     }
 
-    /// The component with the largest scaled error of the Dormand-Prince step of `h` just
-    /// tried (stages still in `self.k`; its error vector is written to `self.tmp`); computed
-    /// only on failure, so the accepted path is untouched.
-    fn worst_component(&mut self, y: &[f64], f0: &[f64], h: f64, y_out: &[f64]) -> usize {
-        let [_, _, k3, k4, k5, k6, k7] = &self.k;
+    /// The RMS of `errors` over the live components, each scaled by `atol + rtol max(|y|,
+    /// |y_out|)`: the error norm every step is accepted on.
+    fn scaled_norm(&self, errors: &[f64], y: &[f64], y_out: &[f64]) -> f64 {
+        let mut sum = 0.0;
         for &(a, b) in &self.live_runs {
-            for i in a..b {
-                self.tmp[i] = h
-                    * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let (errors, y, y_out) = (&errors[a..b], &y[a..b], &y_out[a..b]);
+            let (atol, rtol) = (&self.atol[a..b], &self.rtol[a..b]);
+            for i in 0..y.len() {
+                let r = errors[i] / (atol[i] + rtol[i] * y[i].abs().max(y_out[i].abs()));
+                sum += r * r;
             }
         }
-        self.worst_of(&self.tmp, y, y_out)
+        (sum / self.live_count.max(1) as f64).sqrt()
     }
 
-    /// Dormand-Prince stages; returns the scaled error norm. Only the live components are
+    /// Dormand-Prince stages; returns the scaled error norm, the error vector left in
+    /// `self.tmp`. Only the live components are
     /// stepped: the others have no derivative and are carried over as they are.
     fn dopri<S: OdeSystem>(
         &mut self,
@@ -505,20 +501,14 @@ impl Solver {
         self.stats.rhs_evals += 5;
         sys.rhs(t + h, y_out, k7);
         self.stats.rhs_evals += 1;
-        let mut sum = 0.0;
-        for &(a, b) in runs {
-            let (y, y_out, f0) = (&y[a..b], &y_out[a..b], &f0[a..b]);
-            let (k3, k4, k5, k6, k7) = (&k3[a..b], &k4[a..b], &k5[a..b], &k6[a..b], &k7[a..b]);
-            let (atol, rtol) = (&self.atol[a..b], &self.rtol[a..b]);
-            for i in 0..y.len() {
-                let e = h
-                    * (E1 * f0[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-                let sc = atol[i] + rtol[i] * y[i].abs().max(y_out[i].abs());
-                let r = e / sc;
-                sum += r * r;
-            }
-        }
-        (sum / self.live_count.max(1) as f64).sqrt()
+        live_stage!(runs, y, f0, tmp, |i, y, f0, k3, k4, k5, k6, k7| h
+            * (E1 * f0[i]
+                + E3 * k3[i]
+                + E4 * k4[i]
+                + E5 * k5[i]
+                + E6 * k6[i]
+                + E7 * k7[i]));
+        self.scaled_norm(&self.tmp, y, y_out)
     }
 }
 

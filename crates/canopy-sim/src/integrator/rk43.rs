@@ -19,18 +19,6 @@ fn estimate(h: f64, k4: f64, k5: f64) -> f64 {
 }
 
 impl Solver {
-    /// The component with the largest scaled error of the RK4(3) step of `h` just tried
-    /// (stages still in `self.k`), as [`Solver::worst_component`] for Dormand-Prince.
-    pub(super) fn worst_rk43(&mut self, h: f64, y: &[f64], y_out: &[f64]) -> usize {
-        let [_, _, _, k4, _, _, k5] = &self.k;
-        for &(a, b) in &self.live_runs {
-            for i in a..b {
-                self.tmp[i] = estimate(h, k4[i], k5[i]);
-            }
-        }
-        self.worst_of(&self.tmp, y, y_out)
-    }
-
     /// RK4(3) stages: the classical fourth-order method (its weights `b = (1, 2, 2, 1) / 6`),
     /// then `k5 = f(t + h, y_out)`, which is the next step's first stage (FSAL). The embedded
     /// solution takes `k5` in place of `k4`, `b̂ = (1, 2, 2, 0, 1) / 6`; it is third order,
@@ -39,7 +27,8 @@ impl Solver {
     /// `b̂ = b + γ (0, 0, 0, -1, 1)` whatever `γ` (Hairer, Nørsett & Wanner, *Solving ODEs I*,
     /// §II.2 and §II.4); `γ = 1/6` is the one that swaps the two stages. The error estimate is
     /// `y_out - ŷ = h (k4 - k5) / 6`; the fourth-order solution is propagated (local
-    /// extrapolation). Returns the scaled error norm over the live components.
+    /// extrapolation). Returns the scaled error norm over the live components; the error
+    /// vector is left in `self.tmp`.
     pub(super) fn rk43<S: OdeSystem>(
         &mut self,
         sys: &mut S,
@@ -64,19 +53,12 @@ impl Solver {
             + h / 6.0 * (f0[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
         sys.rhs(t + h, y_out, k5);
         self.stats.rhs_evals += 4;
-        let mut sum = 0.0;
         for &(a, b) in runs {
-            let (y, y_out) = (&y[a..b], &y_out[a..b]);
-            let (k4, k5) = (&k4[a..b], &k5[a..b]);
-            let (atol, rtol) = (&self.atol[a..b], &self.rtol[a..b]);
-            for i in 0..y.len() {
-                let e = estimate(h, k4[i], k5[i]);
-                let sc = atol[i] + rtol[i] * y[i].abs().max(y_out[i].abs());
-                let r = e / sc;
-                sum += r * r;
+            for i in a..b {
+                tmp[i] = estimate(h, k4[i], k5[i]);
             }
         }
-        (sum / self.live_count.max(1) as f64).sqrt()
+        self.scaled_norm(&self.tmp, y, y_out)
     }
 }
 

@@ -154,17 +154,13 @@ impl Solver {
         jac.solve(u4);
         self.stats.rhs_evals += 3;
         y_out.copy_from_slice(y);
-        let mut sum = 0.0;
         for &(a, b) in runs {
             for i in a..b {
                 y_out[i] = stage[i] + u4[i];
-                let e = E1 * u1[i] + E2 * u2[i] + E3 * u3[i] + E4 * u4[i];
-                stage[i] = e;
-                let r = e / (self.atol[i] + self.rtol[i] * y[i].abs().max(y_out[i].abs()));
-                sum += r * r;
+                stage[i] = E1 * u1[i] + E2 * u2[i] + E3 * u3[i] + E4 * u4[i];
             }
         }
-        (sum / self.live_count.max(1) as f64).sqrt()
+        self.scaled_norm(&self.tmp, y, y_out)
     }
 }
 
