@@ -68,6 +68,7 @@ impl TensionLaw {
     }
 
     /// Stiffness and damping in effect at this extension and rate.
+    #[inline]
     pub fn coefficients(&self, e_m: f64, e_dot_mps: f64, l0_m: f64) -> (f64, f64) {
         match self {
             TensionLaw::Linear {

@@ -202,7 +202,7 @@ pub(crate) fn evaluate(
             continue;
         }
         let body = &mut eval.bodies[bi];
-        body_kinematics(scenario, t, y, bi, status, body);
+        body_kinematics(scenario, &fixed_to_inertial, y, bi, status, body);
         let (altitude_m, ned) = planet.altitude_and_ned_turned(&fixed_to_inertial, &body.position);
         body.altitude_m = altitude_m;
         body.height_agl_m = altitude_m - planet.ground_altitude_m;
@@ -236,9 +236,10 @@ pub(crate) fn evaluate_line_tension(
     eval: &mut Evaluation,
     line: usize,
 ) -> f64 {
+    let fixed_to_inertial = scenario.planet.fixed_to_inertial(t);
     for (bi, status) in discrete.bodies.iter().enumerate() {
         if status.active {
-            body_kinematics(scenario, t, y, bi, status, &mut eval.bodies[bi]);
+            body_kinematics(scenario, &fixed_to_inertial, y, bi, status, &mut eval.bodies[bi]);
         }
     }
     let l = &scenario.lines[line];
@@ -255,10 +256,11 @@ pub(crate) fn evaluate_line_tension(
 }
 
 /// Position, velocity, attitude and rates of an active body from the state (a landed body
-/// from where it landed, turning with the planet).
+/// from where it landed, turning with the planet: `fixed_to_inertial` is the planet's rotation
+/// at the evaluation's time, found once for every body).
 fn body_kinematics(
     scenario: &Scenario,
-    t: f64,
+    fixed_to_inertial: &Mat3,
     y: &[f64],
     bi: usize,
     status: &BodyStatus,
@@ -266,7 +268,7 @@ fn body_kinematics(
 ) {
     let planet = &scenario.planet;
     if let Some(l) = &status.landed {
-        let f2i = planet.fixed_to_inertial(t);
+        let f2i = fixed_to_inertial;
         let omega_p = planet.omega();
         body.position = f2i * l.position_fixed;
         body.velocity = omega_p.cross(&body.position);
