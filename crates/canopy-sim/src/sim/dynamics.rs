@@ -239,7 +239,14 @@ pub(crate) fn evaluate_line_tension(
     let fixed_to_inertial = scenario.planet.fixed_to_inertial(t);
     for (bi, status) in discrete.bodies.iter().enumerate() {
         if status.active {
-            body_kinematics(scenario, &fixed_to_inertial, y, bi, status, &mut eval.bodies[bi]);
+            body_kinematics(
+                scenario,
+                &fixed_to_inertial,
+                y,
+                bi,
+                status,
+                &mut eval.bodies[bi],
+            );
         }
     }
     let l = &scenario.lines[line];

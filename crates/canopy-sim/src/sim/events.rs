@@ -108,9 +108,10 @@ impl Simulation {
         }
     }
 
-    /// The conditions that should be watched now.
-    fn armed(&self) -> Vec<Watch> {
-        let mut w = Vec::new();
+    /// The conditions that should be watched now, into `w` (cleared first; a buffer reused
+    /// at every accepted point, which used to allocate several times per step).
+    fn armed_into(&self, w: &mut Vec<Watch>) {
+        w.clear();
         for (ei, e) in self.scenario.events.iter().enumerate() {
             if self.discrete.event_fired[ei].is_some() {
                 continue;
@@ -141,7 +142,6 @@ impl Simulation {
                 w.push(Watch::LineTaut(li));
             }
         }
-        w
     }
 
     /// Holds every line between two bodies taut where it pulls now and slack where it does
@@ -175,10 +175,11 @@ impl Simulation {
         let mut first = None;
         // the armed watches' values at this point, complete once a pass fires nothing: they
         // become the next step's start values unless the lines' modes change below
-        let mut values: Vec<(Watch, f64)> = Vec::new();
+        let mut values = std::mem::take(&mut self.watch_buffer);
+        let mut armed = std::mem::take(&mut self.armed_buffer);
         let mut values_current = false;
         loop {
-            let armed = self.armed();
+            self.armed_into(&mut armed);
             values.clear();
             let mut to_fire = None;
             for w in &armed {
@@ -228,15 +229,18 @@ impl Simulation {
             self.solver.reset_step();
             values_current = false;
         }
-        if values_current {
-            self.watches = values;
-        } else {
-            let armed = self.armed();
-            self.watches = armed
-                .iter()
-                .filter_map(|w| self.watch_value(*w, self.t, &self.eval).map(|g| (*w, g)))
-                .collect();
+        if !values_current {
+            self.armed_into(&mut armed);
+            values.clear();
+            for w in &armed {
+                if let Some(g) = self.watch_value(*w, self.t, &self.eval) {
+                    values.push((*w, g));
+                }
+            }
         }
+        // the values become the watches; the old watches' buffer is the next point's
+        self.watch_buffer = std::mem::replace(&mut self.watches, values);
+        self.armed_buffer = armed;
         if self.end.is_none() && self.discrete.bodies.iter().all(|b| !b.flying()) {
             self.end = Some(crate::output::EndReason::AllLanded);
         }

@@ -85,9 +85,16 @@ pub struct Simulation {
     side_eval: Evaluation,
     /// Armed conditions with their value at the last point.
     watches: Vec<(Watch, f64)>,
+    /// Work buffers of [`Simulation::rearm_and_fire`]: the next point's watch values and the
+    /// armed conditions, kept so that an accepted point allocates nothing.
+    watch_buffer: Vec<(Watch, f64)>,
+    armed_buffer: Vec<Watch>,
     line_observers: Vec<LineObserverState>,
     /// Every watched recontact pair.
     recontact: Vec<PairWatch>,
+    /// The bodies placed for the recontact samples of one point (a buffer kept between
+    /// points).
+    placed_bodies: Vec<Option<recontact::PlacedBody>>,
     /// Node placements at the previous accepted point (recontact interpolates between them),
     /// and its time, s.
     previous_node_position: Vec<Vec3>,
@@ -228,8 +235,11 @@ impl Simulation {
             eval: empty_eval.clone(),
             side_eval: empty_eval,
             watches: Vec::new(),
+            watch_buffer: Vec::new(),
+            armed_buffer: Vec::new(),
             line_observers,
             recontact,
+            placed_bodies: Vec::new(),
             previous_node_position: vec![Vec3::zeros(); scenario.nodes.len()],
             previous_node_time_s: f64::NAN,
             travel: recontact::Travel::new(

@@ -36,6 +36,7 @@
 mod sample;
 mod travel;
 
+pub(crate) use sample::PlacedBody;
 pub(crate) use travel::Travel;
 
 use super::Simulation;
@@ -265,7 +266,11 @@ impl Simulation {
         // gap adds the chord over it, which a later sleep's start already includes)
         let mut advanced: Option<bool> = None;
         let mut pairs = std::mem::take(&mut self.recontact);
-        let placed = RefCell::new(vec![None; self.scenario.bodies.len()]);
+        // each body placed at most once at this point, in a buffer kept between points
+        let mut placed = std::mem::take(&mut self.placed_bodies);
+        placed.clear();
+        placed.resize(self.scenario.bodies.len(), None);
+        let placed = RefCell::new(placed);
         for pair in pairs.iter_mut() {
             // nothing to sample (a member not created yet, a line cut or stowed): the pair
             // keeps what it had, as a sample that found no member would leave it
@@ -437,6 +442,7 @@ impl Simulation {
             pair.last = Some((t, now));
         }
         self.recontact = pairs;
+        self.placed_bodies = placed.into_inner();
         self.previous_node_position
             .clone_from(&self.eval.node_position);
         self.previous_node_time_s = t;

@@ -38,7 +38,7 @@ pub(super) struct Kinematics<'a> {
 
 /// A body's placed shape, centre of mass, centre-of-mass velocity, inertial rate and how fast
 /// its farthest point can move relative to its centre of mass.
-pub(super) type PlacedBody = (Placed, Vec3, Vec3, Vec3, f64);
+pub(crate) type PlacedBody = (Placed, Vec3, Vec3, Vec3, f64);
 
 impl Simulation {
     /// The shape of body `b` placed at a state.
