@@ -2,6 +2,7 @@
 //! line connections, switches, and landing.
 
 use super::Simulation;
+use super::dynamics::landed_air;
 use super::state::{Landed, body_offset};
 use crate::aero::AeroModel;
 use crate::math::{Mat3, Quat, Vec3, set_vec3, skew, vec3_at};
@@ -39,9 +40,12 @@ impl Simulation {
             crossrange_m,
             speed_mps: v_ground.norm(),
         });
+        let position_fixed = f2i.transpose() * body.position;
+        let air = landed_air(&self.scenario, self.t, &position_fixed);
         self.discrete.bodies[b].landed = Some(Landed {
-            position_fixed: f2i.transpose() * body.position,
+            position_fixed,
             attitude_fixed: f2i.transpose() * body.rotation,
+            air,
         });
     }
 

@@ -2,7 +2,7 @@
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
 use super::state::{
-    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, body_offset, far_ends, node_slot,
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, LandedAir, body_offset, far_ends, node_slot,
 };
 use crate::aero::AeroModel;
 use crate::control;
@@ -203,6 +203,22 @@ pub(crate) fn evaluate(
         }
         let body = &mut eval.bodies[bi];
         body_kinematics(scenario, &fixed_to_inertial, y, bi, status, body);
+        body.moment_b = Vec3::zeros();
+        body.aero_force_n = 0.0;
+        if let Some(landed) = &status.landed {
+            // fixed to the planet: the air data it landed in (a sixth of an evaluation per
+            // landed body otherwise), turned with the planet
+            let air = &landed.air;
+            body.altitude_m = air.altitude_m;
+            body.height_agl_m = air.altitude_m - planet.ground_altitude_m;
+            body.down_i = fixed_to_inertial * air.down_fixed;
+            body.v_air_i = fixed_to_inertial * air.v_air_fixed;
+            body.airspeed_mps = air.airspeed_mps;
+            body.mach = air.mach;
+            body.dynamic_pressure_pa = air.dynamic_pressure_pa;
+            body.force_i = (fixed_to_inertial * air.gravity_fixed_mps2) * status.mass_kg;
+            continue;
+        }
         let (altitude_m, ned) = planet.altitude_and_ned_turned(&fixed_to_inertial, &body.position);
         body.altitude_m = altitude_m;
         body.height_agl_m = altitude_m - planet.ground_altitude_m;
@@ -215,13 +231,34 @@ pub(crate) fn evaluate(
         body.mach = body.airspeed_mps / air.speed_of_sound_mps;
         body.dynamic_pressure_pa = 0.5 * air.density_kgpm3 * body.airspeed_mps * body.airspeed_mps;
         body.force_i = planet.gravity(&body.position) * status.mass_kg;
-        body.moment_b = Vec3::zeros();
-        body.aero_force_n = 0.0;
     }
     // 2. node placement and velocity, 3. line tensions
     place_nodes(scenario, discrete, t, y, eval);
     apply_line_tensions(scenario, discrete, eval);
     body_loads_and_derivatives(scenario, discrete, t, y, dy, eval);
+}
+
+/// The air data of a body landed at `position_fixed` (planet-fixed axes), as an evaluation
+/// at time `t` computes them for a flying body there: its velocity is the planet's, so the air
+/// moves past it at the wind alone.
+pub(crate) fn landed_air(scenario: &Scenario, t: f64, position_fixed: &Vec3) -> LandedAir {
+    let planet = &scenario.planet;
+    let f2i = planet.fixed_to_inertial(t);
+    let position = f2i * position_fixed;
+    let (altitude_m, ned) = planet.altitude_and_ned_turned(&f2i, &position);
+    let air = scenario.atmosphere.air(altitude_m);
+    let [we, wn, wu] = scenario.atmosphere.wind_enu(altitude_m);
+    let v_air_i = -(ned * Vec3::new(wn, we, -wu));
+    let airspeed_mps = v_air_i.norm();
+    LandedAir {
+        altitude_m,
+        airspeed_mps,
+        mach: airspeed_mps / air.speed_of_sound_mps,
+        dynamic_pressure_pa: 0.5 * air.density_kgpm3 * airspeed_mps * airspeed_mps,
+        down_fixed: f2i.transpose() * ned.column(2),
+        v_air_fixed: f2i.transpose() * v_air_i,
+        gravity_fixed_mps2: f2i.transpose() * planet.gravity(&position),
+    }
 }
 
 /// The tension of line `line` alone at `(t, y)`: the bodies' kinematics, the placement of the

@@ -106,6 +106,24 @@ pub(crate) fn kinematic_blocks(body_count: usize) -> impl Iterator<Item = Kinema
 pub(crate) struct Landed {
     pub position_fixed: Vec3,
     pub attitude_fixed: Mat3,
+    /// Its air data, which do not change while it sits there (`sim::dynamics::landed_air`).
+    pub air: LandedAir,
+}
+
+/// What an evaluation reads of a landed body's surroundings, found once when it lands: its
+/// altitude, air and gravity are those of a point fixed to the planet. Vectors in planet-fixed
+/// axes, turned into inertial ones at each evaluation.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LandedAir {
+    pub altitude_m: f64,
+    pub airspeed_mps: f64,
+    pub mach: f64,
+    pub dynamic_pressure_pa: f64,
+    /// Local down.
+    pub down_fixed: Vec3,
+    /// Air-relative velocity: the wind's, reversed.
+    pub v_air_fixed: Vec3,
+    pub gravity_fixed_mps2: Vec3,
 }
 
 /// When a parachute's inflation started and how long it takes.
