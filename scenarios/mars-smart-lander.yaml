@@ -315,8 +315,8 @@ events:
   # step reaches the boundary (1e-6: 0.065 s mean after the heatshield jettison, against
   # 0.075 s; 1e-5 gains 0.7 % more). On 200 dispersed runs, against the same runs with every
   # method 100x tighter (`cargo run --release --example accuracy`), loads and clearances are
-  # as accurate as under Dormand-Prince throughout, for 12 % fewer instructions per run (README,
-  # Performance, fifth session of 2026-12-18).
+  # as accurate as under Dormand-Prince throughout, for 12 % fewer instructions per run
+  # (docs/performance.md, measurement log, fifth session of 2026-12-18).
   supersonic_descent:
     after: supersonic_line_stretch
     trigger: {quantity: time_since, event: supersonic_line_stretch, above: 3.0}
@@ -459,7 +459,7 @@ requirements:                  # checked by `canopy run --check` / `canopy check
 # Dormand-Prince, but for the descents under open chutes (RK4(3), events above). ROS34PW2 at
 # atol 1e-3 from the heatshield jettison on was measured
 # 21 % faster, but it moved touchdown speeds by up to 1.5 m/s (one run's backshell and
-# supersonic chute fell into a flapping mode), and at atol 1e-4 it is no faster (README,
-# Performance, third session of 2026-12-18)
+# supersonic chute fell into a flapping mode), and at atol 1e-4 it is no faster
+# (docs/performance.md, measurement log, third session of 2026-12-18)
 integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
 limits: {final_time_s: 2500.0}

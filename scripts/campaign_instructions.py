@@ -15,7 +15,7 @@ Usage (from the repository root, after `cargo build --release`; needs valgrind):
 
 The cases are the two rows of issue 16: the shipped Mars Smart Lander dispersions (N1 = 1,
 N2 = 10) and the tutorial scenario with tests/data/dispersions-test.yaml (N1 = 10, N2 = 100).
-The README's performance section quotes its output.
+docs/performance.md quotes its output.
 """
 
 import argparse

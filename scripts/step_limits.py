@@ -23,7 +23,7 @@ Usage, from the repository root after `cargo build --release`:
     python3 scripts/step_limits.py [--canopy target/release/canopy] [--accuracy]
 
 The variants are written next to the shipped scenarios (their data paths are relative) as
-`scenarios/.step-limits-*.yaml` and removed afterwards. The README's performance section and
+`scenarios/.step-limits-*.yaml` and removed afterwards. docs/performance.md and
 the issue-16 note quote its output.
 """
 
