@@ -57,6 +57,14 @@ pub fn commanded_attitude(
     )
 }
 
+impl ControllerSpec {
+    /// The controller's commanded α and β as the body's axes in the wind frame
+    /// ([`body_axes_in_wind`]).
+    pub fn body_axes_in_wind(&self) -> Mat3 {
+        body_axes_in_wind(self.alpha_command_rad, self.sideslip_command_rad)
+    }
+}
+
 /// Attitude (structural to inertial) at angle of attack `alpha_rad`, sideslip `sideslip_rad`
 /// and bank `bank_rad` about the air-relative velocity: the wind frame has `x` along the
 /// velocity and `z` toward local down (lift-up at zero bank); bank turns it about the velocity,
@@ -64,6 +72,33 @@ pub fn commanded_attitude(
 pub fn wind_attitude(
     alpha_rad: f64,
     sideslip_rad: f64,
+    bank_rad: f64,
+    v_air_i: &Vec3,
+    down_i: &Vec3,
+) -> Option<Quat> {
+    wind_attitude_from(
+        &body_axes_in_wind(alpha_rad, sideslip_rad),
+        bank_rad,
+        v_air_i,
+        down_i,
+    )
+}
+
+/// The body's axes in the wind frame at angle of attack `alpha_rad` and sideslip
+/// `sideslip_rad` (the transposed standard wind-to-body rotation): what [`wind_attitude_from`]
+/// turns into the banked wind frame. A controller's commanded α and β are fixed, so a run
+/// finds this once per controlled body, not at every evaluation.
+pub fn body_axes_in_wind(alpha_rad: f64, sideslip_rad: f64) -> Mat3 {
+    let (sa, ca) = alpha_rad.sin_cos();
+    let (ss, cs) = sideslip_rad.sin_cos();
+    // body components of wind-frame vectors (standard wind-to-body DCM)
+    let c_bw = Mat3::new(ca * cs, -ca * ss, -sa, ss, cs, 0.0, sa * cs, -sa * ss, ca);
+    c_bw.transpose()
+}
+
+/// [`wind_attitude`] with the body's axes in the wind frame given ([`body_axes_in_wind`]).
+pub fn wind_attitude_from(
+    body_in_wind: &Mat3,
     bank_rad: f64,
     v_air_i: &Vec3,
     down_i: &Vec3,
@@ -84,11 +119,7 @@ pub fn wind_attitude(
     let yw = yw0 * cb + zw0 * sb;
     let zw = -yw0 * sb + zw0 * cb;
     let w = Mat3::from_columns(&[xw, yw, zw]);
-    let (sa, ca) = alpha_rad.sin_cos();
-    let (ss, cs) = sideslip_rad.sin_cos();
-    // body components of wind-frame vectors (standard wind-to-body DCM)
-    let c_bw = Mat3::new(ca * cs, -ca * ss, -sa, ss, cs, 0.0, sa * cs, -sa * ss, ca);
-    Some(Quat::from_matrix(&(w * c_bw.transpose())))
+    Some(Quat::from_matrix(&(w * body_in_wind)))
 }
 
 /// Control torque in structural axes for attitude `q` and rate `omega_b`, given the principal

@@ -560,16 +560,11 @@ fn body_loads_and_derivatives(
                 }
                 None => None,
             };
-            let qc = match bank {
-                Some(bank) => control::wind_attitude(
-                    c.alpha_command_rad,
-                    c.sideslip_command_rad,
-                    bank,
-                    &body.v_air_i,
-                    &body.down_i,
-                ),
-                None => control::commanded_attitude(c, t, &body.v_air_i, &body.down_i),
-            };
+            let bank = bank.unwrap_or_else(|| c.bank_command_rad.eval(t));
+            let axes_in_wind = status
+                .controller_axes_in_wind
+                .unwrap_or_else(|| c.body_axes_in_wind());
+            let qc = control::wind_attitude_from(&axes_in_wind, bank, &body.v_air_i, &body.down_i);
             if let Some(qc) = qc {
                 body.moment_b += control::torque(c, &q, &qc, &body.omega_b, &status.inertia_diag);
             }

@@ -145,6 +145,7 @@ impl Simulation {
                 aero: b.aero,
                 inflation: None,
                 controller_on: b.controller.as_ref().is_some_and(|c| c.enabled),
+                controller_axes_in_wind: b.controller.as_ref().map(|c| c.body_axes_in_wind()),
                 propulsion_on: b.propulsion.as_ref().is_some_and(|p| p.enabled),
                 bank_hold: None,
             });

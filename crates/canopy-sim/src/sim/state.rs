@@ -158,6 +158,9 @@ pub(crate) struct BodyStatus {
     pub aero: Option<AeroId>,
     pub inflation: Option<InflationStart>,
     pub controller_on: bool,
+    /// The body's controller's commanded α and β as its axes in the wind frame
+    /// ([`crate::control::body_axes_in_wind`]), found once.
+    pub controller_axes_in_wind: Option<Mat3>,
     pub propulsion_on: bool,
     /// Bank held by the entry guidance (replaces the controller's bank schedule).
     pub bank_hold: Option<BankHold>,
