@@ -176,3 +176,56 @@ fn peak_loads_hold_at_a_tolerance_100_times_tighter() {
         }
     }
 }
+
+#[test]
+fn a_landed_body_sits_in_the_air_of_its_planet_fixed_point() {
+    // A landed body's air data are taken once, when it lands (`sim::dynamics::landed_air`);
+    // they must be those of a point fixed to the rotating planet in this wind: the airspeed
+    // is the wind's at the body's altitude, Mach and dynamic pressure follow from the air
+    // there, and the altitude does not move. Checked against the atmosphere's own look-ups at
+    // the history's altitudes, for every body that lands before the run ends.
+    let sc = canopy_config::load_scenario(&repo("scenarios/mars-smart-lander.yaml"))
+        .unwrap()
+        .scenario;
+    let mut sim = Simulation::new(sc.clone()).unwrap();
+    sim.record_history(10.0);
+    let out = sim.run().unwrap();
+    let history = out.history.as_ref().unwrap();
+    let mut checked = 0;
+    for td in &out.touchdowns[..out.touchdowns.len() - 1] {
+        let b = history.bodies.iter().find(|b| b.name == td.body).unwrap();
+        let landed: Vec<usize> = (0..history.time_s.len())
+            .filter(|&i| history.time_s[i] > td.time_s)
+            .collect();
+        assert!(landed.len() > 10, "{}: samples on the ground", td.body);
+        let altitude_m = b.altitude_m[landed[0]];
+        for &i in &landed {
+            // a planet-fixed point: its altitude to the rounding of a 3.4e6 m radius
+            assert!(
+                (b.altitude_m[i] - altitude_m).abs() < 1e-6,
+                "{} altitude {} then {}",
+                td.body,
+                altitude_m,
+                b.altitude_m[i]
+            );
+            let [we, wn, wu] = sc.atmosphere.wind_enu(b.altitude_m[i]);
+            let wind_mps = (we * we + wn * wn + wu * wu).sqrt();
+            let air = sc.atmosphere.air(b.altitude_m[i]);
+            let close = |got: f64, want: f64| (got - want).abs() <= 1e-9 * want.abs().max(1e-9);
+            assert!(
+                wind_mps > 0.1 && close(b.airspeed_mps[i], wind_mps),
+                "{} airspeed {} against the wind's {wind_mps} m/s at {} s",
+                td.body,
+                b.airspeed_mps[i],
+                history.time_s[i]
+            );
+            assert!(close(b.mach[i], wind_mps / air.speed_of_sound_mps));
+            assert!(close(
+                b.dynamic_pressure_pa[i],
+                0.5 * air.density_kgpm3 * wind_mps * wind_mps
+            ));
+        }
+        checked += 1;
+    }
+    assert!(checked >= 3, "bodies landed before the end: {checked}");
+}
