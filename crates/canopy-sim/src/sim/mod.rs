@@ -95,6 +95,8 @@ pub struct Simulation {
     /// The bodies placed for the recontact samples of one point (a buffer kept between
     /// points).
     placed_bodies: Vec<Option<recontact::PlacedBody>>,
+    /// The lines' ends placed for them (likewise).
+    placed_line_ends: Vec<Option<recontact::LineEnds>>,
     /// Node placements at the previous accepted point (recontact interpolates between them),
     /// and its time, s.
     previous_node_position: Vec<Vec3>,
@@ -241,6 +243,7 @@ impl Simulation {
             line_observers,
             recontact,
             placed_bodies: Vec::new(),
+            placed_line_ends: Vec::new(),
             previous_node_position: vec![Vec3::zeros(); scenario.nodes.len()],
             previous_node_time_s: f64::NAN,
             travel: recontact::Travel::new(

@@ -36,7 +36,7 @@
 mod sample;
 mod travel;
 
-pub(crate) use sample::PlacedBody;
+pub(crate) use sample::{LineEnds, PlacedBody};
 pub(crate) use travel::Travel;
 
 use super::Simulation;
@@ -271,6 +271,10 @@ impl Simulation {
         placed.clear();
         placed.resize(self.scenario.bodies.len(), None);
         let placed = RefCell::new(placed);
+        let mut placed_lines = std::mem::take(&mut self.placed_line_ends);
+        placed_lines.clear();
+        placed_lines.resize(self.scenario.lines.len(), None);
+        let placed_lines = RefCell::new(placed_lines);
         for pair in pairs.iter_mut() {
             // nothing to sample (a member not created yet, a line cut or stowed): the pair
             // keeps what it had, as a sample that found no member would leave it
@@ -299,7 +303,7 @@ impl Simulation {
                 }
             }
             // a member gone (a line cut): the pair keeps what it had
-            let Some(now) = self.current_sample(pair, &placed) else {
+            let Some(now) = self.current_sample(pair, &placed, &placed_lines) else {
                 continue;
             };
             // a step that starts at an event starts, for a line hung on a node, on a sample
@@ -443,6 +447,7 @@ impl Simulation {
         }
         self.recontact = pairs;
         self.placed_bodies = placed.into_inner();
+        self.placed_line_ends = placed_lines.into_inner();
         self.previous_node_position
             .clone_from(&self.eval.node_position);
         self.previous_node_time_s = t;

@@ -34,11 +34,17 @@ pub(super) struct Kinematics<'a> {
     /// pair is sampled: a body is in many pairs, and placing it once per pair cost 4 % of an
     /// MSL run).
     placed: Option<&'a RefCell<Vec<Option<PlacedBody>>>>,
+    /// Lines whose ends are already placed at this instant, by index (likewise: the MSL
+    /// nominal's 16 800 body-line samples are of 7 400 line placements).
+    placed_lines: Option<&'a RefCell<Vec<Option<LineEnds>>>>,
 }
 
 /// A body's placed shape, centre of mass, centre-of-mass velocity, inertial rate and how fast
 /// its farthest point can move relative to its centre of mass.
 pub(crate) type PlacedBody = (Placed, Vec3, Vec3, Vec3, f64);
+
+/// A line's two ends at one instant: each end's position and velocity.
+pub(crate) type LineEnds = ((Vec3, Vec3), (Vec3, Vec3));
 
 impl Simulation {
     /// The shape of body `b` placed at a state.
@@ -103,6 +109,22 @@ impl Simulation {
         }
     }
 
+    /// Both ends of line `l` ([`Simulation::line_end`]), once per instant where `kin` keeps
+    /// them; none if an end's body does not fly.
+    fn line_ends(&self, l: usize, kin: &Kinematics) -> Option<LineEnds> {
+        if let Some(memo) = kin.placed_lines
+            && let Some(ends) = memo.borrow()[l]
+        {
+            return Some(ends);
+        }
+        let line = &self.scenario.lines[l];
+        let ends = (self.line_end(&line.a, kin)?, self.line_end(&line.b, kin)?);
+        if let Some(memo) = kin.placed_lines {
+            memo.borrow_mut()[l] = Some(ends);
+        }
+        Some(ends)
+    }
+
     /// The pair's geometry, or none if a member is absent.
     fn pair_sample(&self, pair: &PairWatch, kin: &Kinematics) -> Option<Sample> {
         if !pair.topology.sampled {
@@ -120,9 +142,7 @@ impl Simulation {
                 (placed, Motion::Rigid(cm, v, omega), spin)
             }
             Other::Line(l) => {
-                let line = &self.scenario.lines[l];
-                let (pa, v_a) = self.line_end(&line.a, kin)?;
-                let (pb, v_b) = self.line_end(&line.b, kin)?;
+                let ((pa, v_a), (pb, v_b)) = self.line_ends(l, kin)?;
                 let placed = Placed {
                     core: crate::geometry::Core::Segment(pa, pb),
                     radius_m: 0.0,
@@ -173,6 +193,7 @@ impl Simulation {
         &self,
         pair: &PairWatch,
         placed: &RefCell<Vec<Option<PlacedBody>>>,
+        placed_lines: &RefCell<Vec<Option<LineEnds>>>,
     ) -> Option<Sample> {
         let position = |b: usize| {
             let body = &self.eval.bodies[b];
@@ -202,6 +223,7 @@ impl Simulation {
                 position: &position,
                 node: &node,
                 placed: Some(placed),
+                placed_lines: Some(placed_lines),
             },
         )
     }
@@ -260,6 +282,7 @@ impl Simulation {
                 position: &position,
                 node: &node,
                 placed: None,
+                placed_lines: None,
             },
         )
     }
