@@ -2,7 +2,8 @@
 //! tensions, aerodynamics, control and thrust, then the state derivative.
 
 use super::state::{
-    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, LandedAir, body_offset, far_ends, node_slot,
+    BODY_SLOTS, BankHold, BodyStatus, DiscreteState, LandedAir, StowedNode, body_offset, far_ends,
+    node_slot,
 };
 use crate::aero::AeroModel;
 use crate::control;
@@ -193,6 +194,42 @@ pub(crate) fn evaluate(
     dy: &mut [f64],
     eval: &mut Evaluation,
 ) {
+    evaluate_with(scenario, discrete, t, y, dy, eval, Stowed::Place);
+}
+
+/// Whether an evaluation places the stowed nodes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stowed {
+    /// Place them and write their lines' entries: an evaluation the observers, events or
+    /// history read.
+    Place,
+    /// Only mark their lines as stowed: an integrator stage, whose derivative does not depend
+    /// on where a stowed node rides (its lines carry no force). The accepted point's
+    /// evaluation is completed by [`place_stowed_nodes`]. Placing them at every stage cost
+    /// 1.5 % of an MSL run, which flies both swivels stowed to each chute's deploy.
+    Skip,
+}
+
+/// Completes an evaluation made with [`Stowed::Skip`]: places the stowed nodes and writes
+/// their lines' entries, as [`evaluate`] would have.
+pub(crate) fn place_stowed_nodes(discrete: &DiscreteState, eval: &mut Evaluation) {
+    for ni in 0..discrete.node_lines.len() {
+        if let Some(stowed) = &discrete.stowed_nodes[ni] {
+            place_stowed_node(stowed, eval, ni);
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)] // evaluate's arguments, and what to do with stowed nodes
+fn evaluate_with(
+    scenario: &Scenario,
+    discrete: &DiscreteState,
+    t: f64,
+    y: &[f64],
+    dy: &mut [f64],
+    eval: &mut Evaluation,
+    stowed: Stowed,
+) {
     let planet = &scenario.planet;
     dy.iter_mut().for_each(|d| *d = 0.0);
     let fixed_to_inertial = planet.fixed_to_inertial(t);
@@ -233,7 +270,7 @@ pub(crate) fn evaluate(
         body.force_i = planet.gravity(&body.position) * status.mass_kg;
     }
     // 2. node placement and velocity, 3. line tensions
-    place_nodes(scenario, discrete, t, y, eval);
+    place_nodes(scenario, discrete, t, y, eval, stowed);
     apply_line_tensions(scenario, discrete, eval);
     body_loads_and_derivatives(scenario, discrete, t, y, dy, eval);
 }
@@ -337,11 +374,39 @@ fn place_nodes(
     t: f64,
     y: &[f64],
     eval: &mut Evaluation,
+    stowed: Stowed,
 ) {
     eval.node_failure = None;
     eval.stowed_lines.fill(false);
     for ni in 0..discrete.node_lines.len() {
-        place_node(scenario, discrete, t, y, eval, ni);
+        match (&discrete.stowed_nodes[ni], stowed) {
+            (Some(node), Stowed::Skip) => {
+                for &(line, _) in &node.lines {
+                    eval.stowed_lines[line] = true;
+                }
+            }
+            _ => place_node(scenario, discrete, t, y, eval, ni),
+        }
+    }
+}
+
+/// Places stowed node `ni` ([`StowedNode`]) with its body, and writes its lines' entries.
+fn place_stowed_node(stowed: &StowedNode, eval: &mut Evaluation, ni: usize) {
+    // lines stowed in one body, all slack at their far ends' centroid: a balance with no
+    // force (a massless node among slack lines sits anywhere they stay slack), and the
+    // lines' forces would be internal to that body anyway. It rides with the body.
+    let body = &eval.bodies[stowed.body];
+    let arm = body.rotation * stowed.arm_m;
+    eval.node_position[ni] = body.position + arm;
+    eval.node_velocity[ni] = body.velocity + body.omega_i.cross(&arm);
+    for &(line, extension_m) in &stowed.lines {
+        eval.stowed_lines[line] = true;
+        eval.lines[line] = LineEval {
+            present: true,
+            extension_m,
+            tension_n: 0.0,
+            pull_n: 0.0,
+        };
     }
 }
 
@@ -356,22 +421,7 @@ fn place_node(
     ni: usize,
 ) {
     if let Some(stowed) = &discrete.stowed_nodes[ni] {
-        // lines stowed in one body, all slack at their far ends' centroid: a balance with no
-        // force (a massless node among slack lines sits anywhere they stay slack), and the
-        // lines' forces would be internal to that body anyway. It rides with the body.
-        let body = &eval.bodies[stowed.body];
-        let arm = body.rotation * stowed.arm_m;
-        eval.node_position[ni] = body.position + arm;
-        eval.node_velocity[ni] = body.velocity + body.omega_i.cross(&arm);
-        for &(line, extension_m) in &stowed.lines {
-            eval.stowed_lines[line] = true;
-            eval.lines[line] = LineEval {
-                present: true,
-                extension_m,
-                tension_n: 0.0,
-                pull_n: 0.0,
-            };
-        }
+        place_stowed_node(stowed, eval, ni);
         return;
     }
     let guess = node_slot(y, scenario.bodies.len(), ni);
@@ -623,6 +673,14 @@ pub(crate) struct Dynamics<'a> {
 
 impl OdeSystem for Dynamics<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        evaluate(self.scenario, self.discrete, t, y, dy, self.eval);
+        evaluate_with(
+            self.scenario,
+            self.discrete,
+            t,
+            y,
+            dy,
+            self.eval,
+            Stowed::Skip,
+        );
     }
 }

@@ -618,8 +618,10 @@ impl Simulation {
         } else {
             // the step's last stage was evaluated at (t1, y_new) (first same as last), so its
             // derivative and evaluation are this point's: only the quaternion normalisation
-            // (~1e-15) moved the state since, well inside any tolerance
+            // (~1e-15) moved the state since, well inside any tolerance. A stage leaves the
+            // stowed nodes where they were: place them for this point's readers.
             std::mem::swap(&mut self.f, &mut self.f_new);
+            dynamics::place_stowed_nodes(&self.discrete, &mut self.eval);
             self.adopt_node_placements();
         }
         self.check_nodes()?;
