@@ -185,21 +185,9 @@ fn endpoint_state(
     }
 }
 
-/// Evaluates the equations of motion at `(t, y)`, filling `eval` and `dy`.
-pub(crate) fn evaluate(
-    scenario: &Scenario,
-    discrete: &DiscreteState,
-    t: f64,
-    y: &[f64],
-    dy: &mut [f64],
-    eval: &mut Evaluation,
-) {
-    evaluate_with(scenario, discrete, t, y, dy, eval, Stowed::Place);
-}
-
 /// Whether an evaluation places the stowed nodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Stowed {
+pub(crate) enum Stowed {
     /// Place them and write their lines' entries: an evaluation the observers, events or
     /// history read.
     Place,
@@ -220,8 +208,9 @@ pub(crate) fn place_stowed_nodes(discrete: &DiscreteState, eval: &mut Evaluation
     }
 }
 
-#[allow(clippy::too_many_arguments)] // evaluate's arguments, and what to do with stowed nodes
-fn evaluate_with(
+/// Evaluates the equations of motion at `(t, y)`, filling `eval` and `dy`.
+#[allow(clippy::too_many_arguments)] // the point, its discrete state, the outputs, and the stowed nodes
+pub(crate) fn evaluate(
     scenario: &Scenario,
     discrete: &DiscreteState,
     t: f64,
@@ -673,7 +662,7 @@ pub(crate) struct Dynamics<'a> {
 
 impl OdeSystem for Dynamics<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        evaluate_with(
+        evaluate(
             self.scenario,
             self.discrete,
             t,

@@ -5,7 +5,7 @@
 //! evaluation per iteration), the state is cut there from the same interpolant, actions are applied (`actions`) and integration resumes.
 
 use super::Simulation;
-use super::dynamics::{Evaluation, evaluate};
+use super::dynamics::{Evaluation, Stowed, evaluate};
 use crate::output::EventRecord;
 use crate::planet::PlanetShape;
 use crate::scenario::{BodyId, Direction, Quantity};
@@ -290,7 +290,15 @@ impl Simulation {
         eval: &mut Evaluation,
     ) -> Option<f64> {
         self.solver.dense().state(t, y);
-        evaluate(&self.scenario, &self.discrete, t, y, dy, eval);
+        evaluate(
+            &self.scenario,
+            &self.discrete,
+            t,
+            y,
+            dy,
+            eval,
+            Stowed::Place,
+        );
         self.solver.stats.rhs_evals += 1;
         self.watch_value(watch, t, eval)
     }

@@ -2,7 +2,7 @@
 //! recording never changes the solution.
 
 use super::Simulation;
-use super::dynamics::evaluate;
+use super::dynamics::{Stowed, evaluate};
 use super::state::{body_offset, copy_node_slots};
 use crate::math::Quat;
 use crate::output::History;
@@ -46,6 +46,7 @@ impl Simulation {
                 &y,
                 &mut dy,
                 &mut self.side_eval,
+                Stowed::Place,
             );
             let d = &mut h.data;
             d.time_s.push(ts);

@@ -34,7 +34,7 @@ use crate::output::{DeployConditions, EndReason, EventRecord, History, RunOutput
 use crate::scenario::ScenarioError;
 use crate::scenario::TouchdownReference;
 use crate::scenario::{BodyId, BodySpec, Dof, Endpoint, LineId, LineSpec, NodeId, Scenario};
-use dynamics::{Dynamics, Evaluation, evaluate};
+use dynamics::{Dynamics, Evaluation, Stowed, evaluate};
 use events::Watch;
 use history::HistoryRecorder;
 use observe::LineObserverState;
@@ -493,6 +493,7 @@ impl Simulation {
             &self.y,
             &mut dy,
             &mut self.eval,
+            Stowed::Place,
         );
         self.f = dy;
         self.solver.stats.rhs_evals += 1;
