@@ -113,6 +113,9 @@ pub(crate) struct Evaluation {
     /// Lines of a stowed node in this evaluation (slack, their `lines` entry already written
     /// by the placement, no force to apply).
     stowed_lines: Vec<bool>,
+    /// Each node line's far end on a body, as its node's placement in this evaluation found
+    /// it (none: not found there), for the line's tension to reuse.
+    far_end: Vec<Option<EndpointState>>,
 }
 
 impl Evaluation {
@@ -126,6 +129,7 @@ impl Evaluation {
             node_failure: None,
             node_ends: Vec::with_capacity(crate::line::MAX_NODE_LINES),
             stowed_lines: vec![false; scenario.lines.len()],
+            far_end: vec![None; scenario.lines.len()],
         }
     }
 }
@@ -416,6 +420,9 @@ fn place_node(
     let guess = node_slot(y, scenario.bodies.len(), ni);
     let mut ends = std::mem::take(&mut eval.node_ends);
     ends.clear();
+    for nl in &discrete.node_lines[ni] {
+        eval.far_end[nl.line] = None;
+    }
     for (line, far) in far_ends(scenario, discrete, ni) {
         if let Some(end) = endpoint_state(scenario, discrete, eval, far) {
             ends.push(LineEnd {
@@ -423,6 +430,10 @@ fn place_node(
                 position_m: end.position,
                 velocity_mps: end.velocity,
             });
+            // a far end on another node may not be placed yet in this evaluation
+            if end.attached.is_some() {
+                eval.far_end[line] = Some(end);
+            }
         }
     }
     if ends.is_empty() {
@@ -462,8 +473,17 @@ fn line_tension(
     li: usize,
 ) -> Option<(f64, Vec3, Option<Attachment>, Option<Attachment>)> {
     let l = &scenario.lines[li];
-    let end_a = endpoint_state(scenario, discrete, eval, &l.a);
-    let end_b = endpoint_state(scenario, discrete, eval, &l.b);
+    // a node line's far end as its node's placement found it: the same computation
+    let (end_a, end_b) = match eval.far_end[li] {
+        Some(far) if matches!(l.a, Endpoint::Node(_)) => {
+            (endpoint_state(scenario, discrete, eval, &l.a), Some(far))
+        }
+        Some(far) => (Some(far), endpoint_state(scenario, discrete, eval, &l.b)),
+        None => (
+            endpoint_state(scenario, discrete, eval, &l.a),
+            endpoint_state(scenario, discrete, eval, &l.b),
+        ),
+    };
     let (Some(a), Some(b)) = (end_a, end_b) else {
         eval.lines[li] = LineEval::default();
         return None;
