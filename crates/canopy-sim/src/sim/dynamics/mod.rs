@@ -117,18 +117,7 @@ pub(crate) fn evaluate(
             body.force_i = (fixed_to_inertial * air.gravity_fixed_mps2) * status.mass_kg;
             continue;
         }
-        let (altitude_m, ned) = planet.altitude_and_ned_turned(&fixed_to_inertial, &body.position);
-        body.altitude_m = altitude_m;
-        body.height_agl_m = altitude_m - planet.ground_altitude_m;
-        let air = scenario.atmosphere.air(altitude_m);
-        body.down_i = ned.column(2).into_owned();
-        let [we, wn, wu] = scenario.atmosphere.wind_enu(altitude_m);
-        let wind_i = ned * Vec3::new(wn, we, -wu);
-        body.v_air_i = body.velocity - planet.corotation_velocity(&body.position) - wind_i;
-        body.airspeed_mps = body.v_air_i.norm();
-        body.mach = body.airspeed_mps / air.speed_of_sound_mps;
-        body.dynamic_pressure_pa = 0.5 * air.density_kgpm3 * body.airspeed_mps * body.airspeed_mps;
-        body.force_i = planet.gravity(&body.position) * status.mass_kg;
+        air_data_and_gravity(scenario, &fixed_to_inertial, body, status.mass_kg);
     }
     // 2. node placement and velocity, 3. line tensions
     place_nodes(scenario, discrete, t, y, eval, stowed);
@@ -136,26 +125,50 @@ pub(crate) fn evaluate(
     body_loads_and_derivatives(scenario, discrete, t, y, dy, eval);
 }
 
-/// The air data of a body landed at `position_fixed` (planet-fixed axes), as an evaluation
-/// at time `t` computes them for a flying body there: its velocity is the planet's, so the air
-/// moves past it at the wind alone.
-pub(crate) fn landed_air(scenario: &Scenario, t: f64, position_fixed: &Vec3) -> LandedAir {
+/// A body's altitude, air data and weight from its position and velocity (`body` holds its
+/// kinematics; `fixed_to_inertial` is the planet's rotation now).
+#[inline(always)] // every evaluation's loop over the bodies: kept inlined there
+fn air_data_and_gravity(
+    scenario: &Scenario,
+    fixed_to_inertial: &Mat3,
+    body: &mut BodyEval,
+    mass_kg: f64,
+) {
     let planet = &scenario.planet;
-    let f2i = planet.fixed_to_inertial(t);
-    let position = f2i * position_fixed;
-    let (altitude_m, ned) = planet.altitude_and_ned_turned(&f2i, &position);
+    let (altitude_m, ned) = planet.altitude_and_ned_turned(fixed_to_inertial, &body.position);
+    body.altitude_m = altitude_m;
+    body.height_agl_m = altitude_m - planet.ground_altitude_m;
     let air = scenario.atmosphere.air(altitude_m);
+    body.down_i = ned.column(2).into_owned();
     let [we, wn, wu] = scenario.atmosphere.wind_enu(altitude_m);
-    let v_air_i = -(ned * Vec3::new(wn, we, -wu));
-    let airspeed_mps = v_air_i.norm();
+    let wind_i = ned * Vec3::new(wn, we, -wu);
+    body.v_air_i = body.velocity - planet.corotation_velocity(&body.position) - wind_i;
+    body.airspeed_mps = body.v_air_i.norm();
+    body.mach = body.airspeed_mps / air.speed_of_sound_mps;
+    body.dynamic_pressure_pa = 0.5 * air.density_kgpm3 * body.airspeed_mps * body.airspeed_mps;
+    body.force_i = planet.gravity(&body.position) * mass_kg;
+}
+
+/// The air data of a body landed at `position_fixed` (planet-fixed axes): what an evaluation
+/// at time `t` computes for a body there moving with the planet (so the air moves past it at
+/// the wind alone), kept in planet-fixed axes.
+pub(crate) fn landed_air(scenario: &Scenario, t: f64, position_fixed: &Vec3) -> LandedAir {
+    let f2i = scenario.planet.fixed_to_inertial(t);
+    let mut body = BodyEval {
+        position: f2i * position_fixed,
+        ..BodyEval::default()
+    };
+    body.velocity = scenario.planet.omega().cross(&body.position);
+    // unit mass: the weight is the gravity
+    air_data_and_gravity(scenario, &f2i, &mut body, 1.0);
     LandedAir {
-        altitude_m,
-        airspeed_mps,
-        mach: airspeed_mps / air.speed_of_sound_mps,
-        dynamic_pressure_pa: 0.5 * air.density_kgpm3 * airspeed_mps * airspeed_mps,
-        down_fixed: f2i.transpose() * ned.column(2),
-        v_air_fixed: f2i.transpose() * v_air_i,
-        gravity_fixed_mps2: f2i.transpose() * planet.gravity(&position),
+        altitude_m: body.altitude_m,
+        airspeed_mps: body.airspeed_mps,
+        mach: body.mach,
+        dynamic_pressure_pa: body.dynamic_pressure_pa,
+        down_fixed: f2i.transpose() * body.down_i,
+        v_air_fixed: f2i.transpose() * body.v_air_i,
+        gravity_fixed_mps2: f2i.transpose() * body.force_i,
     }
 }
 
