@@ -121,7 +121,9 @@ parts:
     mass_kg: 2313.0            # data sheet 1.1: 2370 kg lander under the chute less the 57 kg subsonic chute
     cm_m: [-1.30, 0.0, -0.047] # assumption: axial station; with the balance masses below, the entry
                                # vehicle's cg sits 0.124 m off axis, the -16 deg trim (data sheet 1.3)
-    inertia_kg_m2: [2370.0, 1920.0, 1920.0]   # assumption (data sheet 1.2)
+    # derived: closes the entry vehicle's composite on the data sheet's assumed 4360 / 3300 kg m^2
+    # (data sheet 1.2; docs/edl-design-data.md 3): radii of gyration 0.96 m roll, 0.71 m pitch
+    inertia_kg_m2: [2117.0, 1160.0, 1160.0]
   balance_masses:
     mass_kg: 150.0             # MSL entry balance masses, 6 x 25 kg, dropped before chute deploy
                                # (docs/physics-reference.md#msl-masses)
@@ -139,11 +141,16 @@ parts:
   supersonic_pack:
     mass_kg: 45.0              # MSL DGB "about 100 pounds" (data sheet 1.1)
     cm_m: [-2.90, 0.0, 0.0]    # mortar on the backshell apex
-    inertia_kg_m2: [1920.0, 1200.0, 1200.0]   # assumption: inflated canopy shell (data sheet 1.2)
+    # packed: a bag of Mars 2020's pack density and aspect (docs/edl-design-data.md 3, derived);
+    # from line stretch the canopy laid out on its lines (deploy_inertia below), as an inflated
+    # shell (data sheet 1.2, assumption); its apparent mass grows with inflation (aero above)
+    inertia_kg_m2: [0.8, 1.5, 1.5]
+    deployed_inertia_kg_m2: [1920.0, 1200.0, 1200.0]
   subsonic_pack:
     mass_kg: 57.0              # assumption: DGB mass scaled by D0^2 (data sheet 1.1)
     cm_m: [-2.35, 0.0, 0.0]    # mortar on top of the lander, under the backshell
-    inertia_kg_m2: [3000.0, 1870.0, 1870.0]   # assumption (data sheet 1.2)
+    inertia_kg_m2: [1.2, 2.2, 2.2]   # packed, as the supersonic pack's (docs/edl-design-data.md 3)
+    deployed_inertia_kg_m2: [3000.0, 1870.0, 1870.0]   # assumption (data sheet 1.2)
 
 bodies:
   lander:
@@ -288,9 +295,13 @@ events:
     actions:
       - controller: {body: lander, enabled: false}
       - detach: {from: lander, body: balance_masses, push: {axis: [0.0, 0.0, -1.0], speed_mps: 1.0}}
-  supersonic_mortar_command:    # the flight computer sees Mach 2.2 (paper) and commands the mortar
+  # The flight computer commands the mortar on its navigated speed, as MSL did (Way et al. 2011;
+  # docs/edl-design-data.md 2): no sensor on board measures Mach. The threshold is the paper's
+  # Mach 2.2 as a speed: the nominal's navigated speed where its Mach is 2.2 (derived: written by
+  # cargo run --release --example calibrate_nominal -- --write)
+  supersonic_mortar_command:
     after: balance_mass_jettison
-    trigger: {quantity: mach, body: lander, below: 2.2}     # paper
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 516.4}
   supersonic_mortar:           # ... which fires after its delay (nominal 0, dispersed in campaigns)
     trigger: {quantity: time_since, event: supersonic_mortar_command, above: 0.0}
     actions:
@@ -301,7 +312,8 @@ events:
   supersonic_line_stretch:
     after: supersonic_mortar
     trigger: {quantity: line_extension_m, line: supersonic_riser, above: 0.0}
-    actions:
+    actions:                   # the bag is stripped off: the canopy on its lines, inflating
+      - deploy_inertia: supersonic_pack
       - start_inflation: supersonic_chute
   # Under an open chute the supersonic chute's axial mode on its riser (30 rad/s, damping ratio
   # ~0.2) holds any explicit method to its stability boundary, long after the snatch has damped
@@ -322,9 +334,12 @@ events:
     trigger: {quantity: time_since, event: supersonic_line_stretch, above: 3.0}
     actions:
       - set_integrator: {method: rk43, rtol: 3.0e-6, atol: 3.0e-5, max_step_s: 2.0}
+  # The paper's Mach 0.8 subsonic deploy, on the navigated speed as the supersonic one (derived,
+  # as above). It releases the backshell, which the supersonic chute pulls away; the subsonic
+  # mortar waits until it is clear (subsonic_mortar below)
   subsonic_deploy:
     after: supersonic_line_stretch
-    trigger: {quantity: mach, body: lander, below: 0.8}     # paper
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 191.5}
     # assumption: a backup so the subsonic chute never leaves too late to slow the lander before
     # separation. Without it, in the 2000-run campaign, every lander that hit the ground faster
     # than 3 m/s (16 runs) had deployed below 1.8 km above ground (nominal: 2.7 km); 2 km leaves
@@ -335,16 +350,28 @@ events:
           from: lander
           body: backshell
           push: {axis: [-1.0, 0.0, 0.0], speed_mps: 0.5}     # assumption: guide-rail release (data sheet 3)
+      # the backshell's departure, and the subsonic snatch and opening, under Dormand-Prince
+      # again: the `integrator` below
+      - set_integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
+  # The subsonic mortar fires along the axis the backshell left by, after a delay that lets it
+  # clear: the practice Apollo flew (drogue mortars 1.6 s after the apex cover left; docs/
+  # edl-design-data.md 1). The backshell, pulled by the supersonic chute at ~0.3 q m/s^2 from the
+  # lander, must be far enough ahead, and moving away faster than the 36.6 m/s pack, before the
+  # pack leaves (the working in docs/edl-design-data.md 1.3). The nominal delay is chosen by the
+  # trade study in reports/trades/subsonic-mortar-delay; dispersed in campaigns
+  subsonic_mortar:
+    after: subsonic_deploy
+    trigger: {quantity: time_since, event: subsonic_deploy, above: 1.0}
+    actions:
       - detach:
           from: lander
           body: subsonic_chute
           push: {axis: [-1.0, 0.0, 0.0], speed_mps: 36.576}  # assumption: same mortar as the supersonic chute
-      # the subsonic snatch and opening under Dormand-Prince again: the `integrator` below
-      - set_integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
   subsonic_line_stretch:
-    after: subsonic_deploy
+    after: subsonic_mortar
     trigger: {quantity: line_extension_m, line: subsonic_riser, above: 0.0}
-    actions:
+    actions:                   # the bag is stripped off: the canopy on its lines, inflating
+      - deploy_inertia: subsonic_pack
       - start_inflation: subsonic_chute
   subsonic_descent:            # as supersonic_descent, above
     after: subsonic_line_stretch
@@ -434,7 +461,9 @@ observers:
   deploys: [supersonic_chute, subsonic_chute]
   # every body pair and every deployed body-line pair is watched (docs/recontact.md); a pair
   # counts as clear once its shapes are 0.5 m apart within 5 s of separating while moving apart
-  recontact: {arming_distance_m: 0.5, arming_time_s: 5.0}   # assumption: see docs/recontact.md
+  recontact:
+    arming_distance_m: 0.5     # assumption: see docs/recontact.md
+    arming_time_s: 5.0
   # the nominal entry point and heading (initial state above), fixed here so that a dispersed
   # entry state does not move the frame its touchdown is measured in
   touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 90.0}

@@ -63,5 +63,18 @@ pub fn validate(path: &Path) -> Result<(), Failure> {
         s.nodes.len(),
         s.events.len()
     );
+    // the composite a flight project compares with its mass-properties data sheet
+    for (i, b) in s.bodies.iter().enumerate() {
+        if b.initial.is_none() {
+            continue;
+        }
+        let (m, cg, inertia) = canopy_sim::initial_mass_properties(s, canopy_sim::BodyId(i));
+        let off = [inertia[(0, 1)], inertia[(0, 2)], inertia[(1, 2)]];
+        say!(
+            "  {} at the start: {:.1} kg, cg [{:.3}, {:.3}, {:.3}] m, inertia (xx, yy, zz) [{:.0}, {:.0}, {:.0}] kg m^2, (xy, xz, yz) [{:.0}, {:.0}, {:.0}]",
+            b.name, m, cg.x, cg.y, cg.z,
+            inertia[(0, 0)], inertia[(1, 1)], inertia[(2, 2)], off[0], off[1], off[2]
+        );
+    }
     Ok(())
 }

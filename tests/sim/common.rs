@@ -28,6 +28,7 @@ pub fn part(name: &str, mass_kg: f64, cm: Vec3, inertia_diag: [f64; 3]) -> Part 
         mass_kg,
         cm_m: cm,
         inertia_kg_m2: Mat3::from_diagonal(&Vec3::from(inertia_diag)),
+        deployed_inertia_kg_m2: None,
     }
 }
 

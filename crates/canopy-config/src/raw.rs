@@ -327,6 +327,8 @@ pub struct RawPart {
     #[serde(default)]
     pub cm_m: Option<[f64; 3]>,
     pub inertia_kg_m2: RawInertia,
+    #[serde(default)]
+    pub deployed_inertia_kg_m2: Option<RawInertia>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -544,6 +546,7 @@ pub enum RawAction {
         body: String,
         line: String,
     },
+    DeployInertia(String),
     ConnectLine(String),
     CutLine(String),
     SetAero {

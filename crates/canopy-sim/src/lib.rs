@@ -43,5 +43,6 @@ pub use math::{Mat3, Quat, Vec3};
 pub use output::*;
 pub use scenario::*;
 pub use sim::{
-    SimError, Simulation, StopReason, build_reference, recontact_pairs, record_reference,
+    SimError, Simulation, StopReason, build_reference, initial_mass_properties, recontact_pairs,
+    record_reference,
 };

@@ -73,25 +73,32 @@ pub(super) fn convert(ctx: &Ctx, raw: &RawScenario) -> ConfigResult<Scenario> {
 /// A part: finite mass and centre of mass, and its inertia as a diagonal or a full matrix.
 fn part(ctx: &Ctx, name: &str, p: &RawPart) -> ConfigResult<Part> {
     let base = format!("parts.{name}");
-    let inertia = match &p.inertia_kg_m2 {
-        RawInertia::Diagonal(d) => {
-            Mat3::from_diagonal(&ctx.vec(&format!("{base}.inertia_kg_m2"), *d)?)
-        }
-        RawInertia::Full(m) => {
-            let mut out = Mat3::zeros();
-            for (i, row) in m.iter().enumerate() {
-                for (j, v) in row.iter().enumerate() {
-                    out[(i, j)] = ctx.finite(&format!("{base}.inertia_kg_m2[{i}][{j}]"), *v)?;
-                }
-            }
-            out
-        }
-    };
     Ok(Part {
         name: name.to_string(),
         mass_kg: ctx.finite(&format!("{base}.mass_kg"), p.mass_kg)?,
         cm_m: ctx.vec(&format!("{base}.cm_m"), p.cm_m.unwrap_or([0.0; 3]))?,
-        inertia_kg_m2: inertia,
+        inertia_kg_m2: inertia(ctx, &format!("{base}.inertia_kg_m2"), &p.inertia_kg_m2)?,
+        deployed_inertia_kg_m2: p
+            .deployed_inertia_kg_m2
+            .as_ref()
+            .map(|i| inertia(ctx, &format!("{base}.deployed_inertia_kg_m2"), i))
+            .transpose()?,
+    })
+}
+
+/// An inertia tensor written as its diagonal or as a full matrix.
+fn inertia(ctx: &Ctx, path: &str, raw: &RawInertia) -> ConfigResult<Mat3> {
+    Ok(match raw {
+        RawInertia::Diagonal(d) => Mat3::from_diagonal(&ctx.vec(path, *d)?),
+        RawInertia::Full(m) => {
+            let mut out = Mat3::zeros();
+            for (i, row) in m.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    out[(i, j)] = ctx.finite(&format!("{path}[{i}][{j}]"), *v)?;
+                }
+            }
+            out
+        }
     })
 }
 
@@ -364,6 +371,9 @@ fn action(ids: &Ids, ap: &str, a: &RawAction) -> ConfigResult<Action> {
             body: ids.body(&format!("{ap}.align_to_line.body"), body)?,
             line: ids.line(&format!("{ap}.align_to_line.line"), line)?,
         },
+        RawAction::DeployInertia(p) => {
+            Action::DeployInertia(ids.part(&format!("{ap}.deploy_inertia"), p)?)
+        }
         RawAction::ConnectLine(l) => {
             Action::ConnectLine(ids.line(&format!("{ap}.connect_line"), l)?)
         }

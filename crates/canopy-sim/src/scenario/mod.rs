@@ -61,6 +61,9 @@ pub struct Part {
     pub cm_m: Vec3,
     /// Inertia tensor about the part's own centre of mass, structural axes, kg m^2.
     pub inertia_kg_m2: Mat3,
+    /// Inertia once deployed (a parachute's canopy and lines stretched out of their bag),
+    /// taken from the `deploy_inertia` action on; None: the part keeps `inertia_kg_m2`.
+    pub deployed_inertia_kg_m2: Option<Mat3>,
 }
 
 /// Degrees of freedom of a body.
@@ -253,6 +256,9 @@ pub enum Action {
         /// The line it is turned along (one end on the body).
         line: LineId,
     },
+    /// A part takes its deployed inertia (a packed canopy laid out along its lines at line
+    /// stretch); the body carrying it keeps its angular momentum.
+    DeployInertia(PartId),
     /// Connect a line.
     ConnectLine(LineId),
     /// Cut a line.

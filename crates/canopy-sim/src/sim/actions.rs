@@ -86,6 +86,7 @@ impl Simulation {
                 Ok(())
             }
             Action::AlignToLine { body, line } => self.align_to_line(body.0, line.0),
+            Action::DeployInertia(part) => self.deploy_inertia(part.0),
             Action::ConnectLine(l) => {
                 self.discrete.line_connected[l.0] = true;
                 Ok(())
@@ -186,8 +187,9 @@ impl Simulation {
         for part in &take {
             self.discrete.owner[part.0] = Some(child);
         }
-        self.discrete.bodies[p].set_mass_properties(&self.scenario.parts);
-        self.discrete.bodies[c].set_mass_properties(&self.scenario.parts);
+        let deployed = &self.discrete.part_deployed;
+        self.discrete.bodies[p].set_mass_properties(&self.scenario.parts, deployed);
+        self.discrete.bodies[c].set_mass_properties(&self.scenario.parts, deployed);
         self.discrete.bodies[c].active = true;
         self.discrete.bodies[c].landed = None;
         for bi in [p, c] {
@@ -200,6 +202,31 @@ impl Simulation {
         }
         if let Some(push) = push {
             self.push_apart(p, c, push);
+        }
+        Ok(())
+    }
+
+    /// Part `p` takes its deployed inertia: the body carrying it gets the new inertia and keeps
+    /// its angular momentum (an internal redistribution of mass, like lines paying out of a
+    /// bag); a 3DOF body only records it.
+    fn deploy_inertia(&mut self, p: usize) -> Result<(), String> {
+        let part = &self.scenario.parts[p];
+        if part.deployed_inertia_kg_m2.is_none() {
+            return Err(format!("part '{}' has no deployed_inertia_kg_m2", part.name));
+        }
+        let Some(owner) = self.discrete.owner[p] else {
+            return Err(format!("part '{}' is on no flying body", part.name));
+        };
+        let b = owner.0;
+        self.discrete.part_deployed[p] = true;
+        let o = body_offset(b);
+        let w_b = vec3_at(&self.y, o + 10);
+        let h_b = self.discrete.bodies[b].inertia * w_b;
+        let deployed = &self.discrete.part_deployed;
+        self.discrete.bodies[b].set_mass_properties(&self.scenario.parts, deployed);
+        if self.scenario.bodies[b].dof == Dof::Six {
+            let w_new = self.discrete.bodies[b].inertia_inv * h_b;
+            set_vec3(&mut self.y, o + 10, &w_new);
         }
         Ok(())
     }

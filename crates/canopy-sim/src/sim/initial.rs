@@ -20,7 +20,7 @@ pub(super) fn initial_bodies(
     let mut bodies = Vec::with_capacity(body_count);
     let mut y = vec![0.0; n];
     for (bi, b) in scenario.bodies.iter().enumerate() {
-        let (mass_kg, cm_m, inertia) = mass_properties(&scenario.parts, &b.parts);
+        let (mass_kg, cm_m, inertia) = mass_properties(&scenario.parts, &b.parts, &[]);
         let active = b.initial.is_some();
         if active {
             for p in &b.parts {

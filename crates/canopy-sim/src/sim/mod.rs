@@ -29,6 +29,12 @@ pub use error::SimError;
 pub use guidance::{build_reference, record_reference};
 pub use recontact::recontact_pairs;
 
+/// Mass (kg), centre of mass (structural frame, m) and inertia about it (kg m^2) of a body as
+/// it starts: the composite of the parts it carries, packed (no part deployed).
+pub fn initial_mass_properties(scenario: &Scenario, body: BodyId) -> (f64, Vec3, Mat3) {
+    state::mass_properties(&scenario.parts, &scenario.bodies[body.0].parts, &[])
+}
+
 use crate::integrator::{DenseStep, Method, Solver, SolverStats, StepFailure};
 use crate::math::{Mat3, Quat, Vec3};
 use crate::output::{BodyHistory, LineHistory};
@@ -130,6 +136,7 @@ impl Simulation {
         let discrete = DiscreteState {
             bodies,
             owner,
+            part_deployed: vec![false; scenario.parts.len()],
             line_connected: scenario.lines.iter().map(|l| l.connected).collect(),
             // each held slack until the first evaluation tells (`settle_line_modes`)
             line_taut: scenario

@@ -184,8 +184,8 @@ impl BodyStatus {
     }
 
     /// Recomputes mass, centre of mass and inertia from the parts carried now.
-    pub fn set_mass_properties(&mut self, parts: &[Part]) {
-        let (mass_kg, cm_m, inertia) = mass_properties(parts, &self.parts);
+    pub fn set_mass_properties(&mut self, parts: &[Part], deployed: &[bool]) {
+        let (mass_kg, cm_m, inertia) = mass_properties(parts, &self.parts, deployed);
         self.mass_kg = mass_kg;
         self.cm_m = cm_m;
         self.inertia = inertia;
@@ -207,6 +207,8 @@ pub(crate) struct DiscreteState {
     pub bodies: Vec<BodyStatus>,
     /// Which body carries each part now.
     pub owner: Vec<Option<BodyId>>,
+    /// Whether each part has taken its deployed inertia.
+    pub part_deployed: Vec<bool>,
     pub line_connected: Vec<bool>,
     /// Whether each line between two bodies' parts is held taut (`T = k e + c ė`) or slack
     /// (`T = 0`) until the next located crossing of its pull (`events::Watch::LineTaut`);
@@ -240,8 +242,13 @@ pub(crate) struct StowedNode {
     pub lines: Vec<(usize, f64)>,
 }
 
-/// Mass, centre of mass and inertia about it of a set of parts.
-pub(crate) fn mass_properties(parts: &[Part], ids: &[PartId]) -> (f64, Vec3, Mat3) {
+/// Mass, centre of mass and inertia about it of a set of parts; `deployed[p]` (missing: false)
+/// says a part has taken its deployed inertia.
+pub(crate) fn mass_properties(
+    parts: &[Part],
+    ids: &[PartId],
+    deployed: &[bool],
+) -> (f64, Vec3, Mat3) {
     let m: f64 = ids.iter().map(|p| parts[p.0].mass_kg).sum();
     let cm = ids.iter().fold(Vec3::zeros(), |a, p| {
         a + parts[p.0].cm_m * parts[p.0].mass_kg
@@ -250,7 +257,11 @@ pub(crate) fn mass_properties(parts: &[Part], ids: &[PartId]) -> (f64, Vec3, Mat
     for p in ids {
         let pt = &parts[p.0];
         let d = pt.cm_m - cm;
-        i += pt.inertia_kg_m2
+        let own = match pt.deployed_inertia_kg_m2 {
+            Some(i) if deployed.get(p.0).copied().unwrap_or(false) => i,
+            _ => pt.inertia_kg_m2,
+        };
+        i += own
             + pt.mass_kg * (Mat3::identity() * d.norm_squared() - d * d.transpose());
     }
     (m, cm, i)

@@ -10,12 +10,16 @@ pub(super) fn check_parts(sc: &Scenario) -> Result<(), ScenarioError> {
         let base = format!("parts.{}", p.name);
         positive(format!("{base}.mass_kg"), p.mass_kg)?;
         finite_vec(format!("{base}.cm_m"), &p.cm_m)?;
-        if !p.inertia_kg_m2.iter().all(|x| x.is_finite()) || !is_positive_definite(&p.inertia_kg_m2)
+        let deployed = p.deployed_inertia_kg_m2.iter();
+        for (field, i) in std::iter::once(("inertia_kg_m2", &p.inertia_kg_m2))
+            .chain(deployed.map(|i| ("deployed_inertia_kg_m2", i)))
         {
-            return Err(err(
-                format!("{base}.inertia_kg_m2"),
-                "must be symmetric positive definite",
-            ));
+            if !i.iter().all(|x| x.is_finite()) || !is_positive_definite(i) {
+                return Err(err(
+                    format!("{base}.{field}"),
+                    "must be symmetric positive definite",
+                ));
+            }
         }
     }
     Ok(())

@@ -125,6 +125,17 @@ fn check_action(sc: &Scenario, path: String, a: &Action) -> Result<(), ScenarioE
                 return Err(err(path, "no such line".to_string()));
             }
         }
+        Action::DeployInertia(part) => {
+            let Some(p) = sc.parts.get(part.0) else {
+                return Err(err(path, "names a part that does not exist"));
+            };
+            if p.deployed_inertia_kg_m2.is_none() {
+                return Err(err(
+                    path,
+                    format!("part '{}' has no deployed_inertia_kg_m2", p.name),
+                ));
+            }
+        }
         Action::StartInflation(b) => {
             body_ok(sc, *b, path.clone())?;
             if !can_be_parachute(sc, *b) {
