@@ -5,7 +5,8 @@
 //! every run's residual against each fact and the best compromise of each inflation law. With
 //! `--write` it writes the overshoot law's best compromise into the scenario (D0, S0, backshell
 //! mass, the Mars 2020 overshoot and the report target, which is the fitted run's lander
-//! touchdown), editing only those values so every comment stays.
+//! touchdown), editing only those values so every comment stays, and the two deploy triggers'
+//! navigated speeds: the speeds at which the nominal flies the paper's Mach 2.2 and Mach 0.8.
 //!
 //! ```sh
 //! cargo run --release --example calibrate_nominal            # print the grid and residuals
@@ -18,14 +19,19 @@
 //! supersonic bridles about 1/3 of their riser (per 0.05), no recontact with the lander
 //! (a clearance below zero costs 10). The cost is the sum of squares.
 
+#[path = "common/yaml_edit.rs"]
+mod yaml_edit;
+
 use canopy_sim::Simulation;
+use yaml_edit::edit;
 use serde_yaml::Value;
 
-/// The overshoot calibrated on Mars 2020, as `scenarios/validation/mars-2020.yaml` holds it.
+/// The overshoot law as the scenario holds it: the Mars 2020 calibration with this scenario's
+/// rigging (its comment says which), kept as it is by the fit.
 fn calibrated(root: &std::path::Path) -> (f64, f64) {
-    let file = root.join("scenarios/validation/mars-2020.yaml");
+    let file = root.join("scenarios/mars-smart-lander.yaml");
     let src = canopy_config::load_source(&file).unwrap_or_else(|e| panic!("{e}"));
-    let o = &src.document["aero"]["dgb"]["inflation"]["overshoot"];
+    let o = &src.document["aero"]["supersonic_dgb"]["inflation"]["overshoot"];
     let num = |k: &str| o[k].as_f64().unwrap_or_else(|| panic!("overshoot.{k}"));
     (num("peak_ratio"), num("decay_fill_times"))
 }
@@ -162,6 +168,47 @@ fn run(
     }
 }
 
+/// The navigated speeds (m/s) of the nominal at the paper's deploy Mach numbers, 2.2 and 0.8:
+/// the scenario flown with its two deploy triggers on the lander's Mach, stopped at each.
+fn mach_equivalent_speeds(src: &canopy_config::ScenarioSource) -> (f64, f64) {
+    let mut doc = src.document.clone();
+    let mach = |below: f64| {
+        let mut m = serde_yaml::Mapping::new();
+        m.insert("quantity".into(), "mach".into());
+        m.insert("body".into(), "lander".into());
+        m.insert("below".into(), below.into());
+        Value::Mapping(m)
+    };
+    doc["events"]["supersonic_mortar_command"]["trigger"] = mach(2.2);
+    doc["events"]["subsonic_deploy"]["trigger"] = mach(0.8);
+    let sc = src.build(&doc).unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = Simulation::new(sc.scenario).unwrap_or_else(|e| panic!("{e}"));
+    let mut speeds = [f64::NAN; 2];
+    for (i, name) in ["supersonic_mortar_command", "subsonic_deploy"].iter().enumerate() {
+        while !sim.fired_events().iter().any(|e| e.name == *name) {
+            if let canopy_sim::StopReason::End(r) = sim.advance().unwrap_or_else(|e| panic!("{e}")) {
+                panic!("{name} never fired ({r:?})");
+            }
+        }
+        let nav = sim.navigated_sample().expect("the scenario has guidance");
+        speeds[i] = nav.velocity_mps.norm();
+    }
+    (speeds[0], speeds[1])
+}
+
+/// `text` with the `below:` threshold of event `name`'s one-line trigger set to `value`.
+fn set_trigger(text: &str, name: &str, value: f64) -> String {
+    let head = format!("  {name}:");
+    let at = text.find(&format!("\n{head}")).unwrap_or_else(|| panic!("no event {name}"));
+    let rel = text[at..].find("    trigger: {").unwrap_or_else(|| panic!("{name}: no trigger"));
+    let start = at + rel;
+    let end = start + text[start..].find('\n').unwrap();
+    let line = &text[start..end];
+    let b = line.find("below: ").expect("a `below:` trigger") + "below: ".len();
+    let close = b + line[b..].find('}').unwrap();
+    format!("{}{}{:.1}{}", &text[..start], &line[..b], value, &text[start + close..])
+}
+
 fn area_m2(d0: f64) -> f64 {
     std::f64::consts::PI * d0 * d0 / 4.0
 }
@@ -185,7 +232,7 @@ fn main() {
     let file = root.join("scenarios/mars-smart-lander.yaml");
     let cal = calibrated(&root);
     println!(
-        "calibrated overshoot from scenarios/validation/mars-2020.yaml: peak_ratio {}, decay_fill_times {}",
+        "overshoot as the scenario holds it: peak_ratio {}, decay_fill_times {}",
         cal.0, cal.1
     );
     let src = canopy_config::load_source(&file).unwrap_or_else(|e| panic!("{e}"));
@@ -284,6 +331,15 @@ fn main() {
                 fit.lander_latitude_deg, fit.lander_longitude_deg
             ),
         );
+        // the subsonic trigger's speed depends on the fitted canopy: measure on the fitted file
+        std::fs::write(&file, &t).unwrap();
+        let fitted_src = canopy_config::load_source(&file).unwrap_or_else(|e| panic!("{e}"));
+        let (v_supersonic, v_subsonic) = mach_equivalent_speeds(&fitted_src);
+        t = set_trigger(&t, "supersonic_mortar_command", v_supersonic);
+        t = set_trigger(&t, "subsonic_deploy", v_subsonic);
+        println!(
+            "navigated speed at the paper's deploy Mach numbers: Mach 2.2 {v_supersonic:.2} m/s, Mach 0.8 {v_subsonic:.2} m/s"
+        );
         // the files are re-read after writing: what was written must load and say what was fitted
         std::fs::write(&file, &t).unwrap();
         let back = canopy_config::load_scenario(&file).unwrap_or_else(|e| panic!("{e}"));
@@ -297,55 +353,4 @@ fn main() {
             back.scenario.bodies.len()
         );
     }
-}
-
-/// `text` with the scalar at `path` (nested mapping keys, two-space indentation, as the shipped
-/// scenario is written) replaced by `value`, the rest of the line (its comment) kept. Panics when
-/// the key is not there: the scenario must already hold every value the fit writes.
-fn edit(text: &str, path: &[&str], value: &str) -> String {
-    let lines: Vec<&str> = text.lines().collect();
-    let indent = |l: &str| l.len() - l.trim_start().len();
-    let mut from = 0;
-    let mut to = lines.len();
-    let mut found = None;
-    for (depth, key) in path.iter().enumerate() {
-        let want = 2 * depth;
-        let hit = (from..to).find(|&i| {
-            let l = lines[i];
-            indent(l) == want && l.trim_start().starts_with(&format!("{key}:"))
-        });
-        let i =
-            hit.unwrap_or_else(|| panic!("{} not found in the scenario", path[..=depth].join(".")));
-        // the block ends at the next non-blank, non-comment line indented no deeper than the key
-        let end = (i + 1..to)
-            .find(|&j| {
-                let t = lines[j].trim_start();
-                !t.is_empty() && !t.starts_with('#') && indent(lines[j]) <= want
-            })
-            .unwrap_or(to);
-        from = i + 1;
-        to = end;
-        found = Some(i);
-    }
-    let i = found.unwrap();
-    let line = lines[i];
-    let key = path.last().unwrap();
-    let head = format!("{}{key}: ", " ".repeat(indent(line)));
-    let rest = &line[head.len().min(line.len())..];
-    let comment_at = rest.find(" #").unwrap_or(rest.len());
-    let comment = &rest[comment_at..];
-    // keep the comment's column when the new value fits before it
-    let new = format!("{head}{value}");
-    let pad = (head.len() + comment_at).saturating_sub(new.len());
-    let replaced = format!(
-        "{new}{}{comment}",
-        " ".repeat(if comment.is_empty() { 0 } else { pad })
-    );
-    let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
-    out[i] = replaced;
-    let mut s = out.join("\n");
-    if text.ends_with('\n') {
-        s.push('\n');
-    }
-    s
 }

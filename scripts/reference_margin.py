@@ -1,23 +1,28 @@
 #!/usr/bin/env python3
-"""The guidance reference's bank margin against its deploy conditions and its miss distances.
+"""The guidance reference's bank margin and overcontrol gain, swept: the miss and the deploy
+altitude at every point, and the choice.
 
-The shipped Mars Smart Lander reference is the scenario's open-loop bank schedule, which flies
-full lift up after its 131 deg segment: the guidance can only take range away there. This script
-measures the alternative, a reference that ends on a partial bank (lift both ways), on the
-shipped scenario and dispersions with only the bank schedule and the overcontrol gain changed:
+The Mars Smart Lander reference is the scenario's open-loop bank schedule: lift up through the
+pull-out, 131 deg (lift partly down) to keep the vehicle from skipping out, then a final bank,
+the margin. A margin of 0 (full lift up) leaves the guidance only down-lift corrections; a
+partial bank leaves it lift both ways. For every margin and gain of the grid this script
 
-- the nominal (guided) run: supersonic deploy time after entry, altitude, dynamic pressure;
-- a guided campaign of RUNS runs (seed 1): lander miss from that variant's own nominal
-  touchdown (median, p90, p99, count within 10 km), deploy altitude p1 / median, the hardest
-  touchdown, and bank reversals per run.
+- fits the length of the 131 deg segment so that the nominal commands the supersonic mortar at
+  the paper's 388 s after entry (bisection; the nominal guided run flies its reference);
+- runs a guided campaign of RUNS runs (seed 1) on the shipped dispersions and prints the lander
+  miss from that variant's own nominal touchdown (median, p90, p99, share within 10 km), the
+  supersonic deploy altitude p1 / median, and bank reversals per run.
+
+It chooses the point with the most landers within 10 km among those whose deploy altitude p1 is
+at least 6 km (Mars 2020's deploy floor, docs/edl-design-data.md 2), and with `--write` writes its
+bank schedule and gain into the scenario.
 
 Usage (from the repository root, after `cargo build --release`):
 
-    python3 scripts/reference_margin.py [--runs 300] [--canopy target/release/canopy]
+    python3 scripts/reference_margin.py [--runs 200] [--write] [--canopy target/release/canopy]
 
-Each variant is a copy of the scenario in a temporary directory (with its data tables); nothing
-in the repository is changed. Needs pyarrow and numpy. docs/entry-guidance-design.md section 10
-quotes its output.
+Each variant is a copy of the scenario in a temporary directory (with its data tables). Needs
+pyarrow and numpy. docs/entry-guidance-design.md section 10 quotes its output.
 """
 
 import argparse
@@ -40,14 +45,17 @@ SCENARIO = os.path.join(ROOT, "scenarios", "mars-smart-lander.yaml")
 DISPERSIONS = os.path.join(ROOT, "dispersions", "mars-smart-lander.yaml")
 MARS_MEAN_RADIUS_M = 3389.5e3  # docs/physics-reference.md#mars-constants
 
-# (label, bank schedule times s, bank deg, overcontrol gain)
-VARIANTS = [
-    ("shipped: 0-131-0 deg, K 1", [0, 176, 191, 213, 228], [0, 0, 131, 131, 0], 1.0),
-    ("0-131-45 deg, K 1", [0, 176, 191, 213, 228], [0, 0, 131, 131, 45], 1.0),
-    ("0-131-45 deg, K 2", [0, 176, 191, 213, 228], [0, 0, 131, 131, 45], 2.0),
-    ("0-131-45 deg, K 4", [0, 176, 191, 213, 228], [0, 0, 131, 131, 45], 4.0),
-    ("0-131-45 deg later (paper's deploy time), K 2", [0, 180, 195, 215, 230], [0, 0, 131, 131, 45], 2.0),
-]
+MARGINS_DEG = [0.0, 30.0, 45.0, 60.0]
+GAINS = [1.0, 2.0]
+PULL_OUT_S = 176.0  # lift up until the pull-out, then a 15 s roll to 131 deg and back
+ROLL_S = 15.0
+PAPER_DEPLOY_AFTER_ENTRY_S = 388.0  # paper
+DEPLOY_FLOOR_M = 6000.0
+
+
+def schedule(segment_s, margin_deg):
+    times = [0.0, PULL_OUT_S, PULL_OUT_S + ROLL_S, PULL_OUT_S + ROLL_S + segment_s, PULL_OUT_S + 2 * ROLL_S + segment_s]
+    return times, [0.0, 0.0, 131.0, 131.0, margin_deg]
 
 
 def variant_files(workdir, times, banks, gain):
@@ -60,7 +68,7 @@ def variant_files(workdir, times, banks, gain):
     text, n2 = re.subn(r"^  overcontrol_gain: .*$", "  overcontrol_gain: %s" % gain, text, flags=re.M)
     if n1 != 1 or n2 != 1:
         sys.exit("the scenario's bank_schedule or overcontrol_gain line was not found")
-    shutil.copytree(os.path.join(ROOT, "scenarios", "data"), os.path.join(workdir, "data"))
+    shutil.copytree(os.path.join(ROOT, "scenarios", "data"), os.path.join(workdir, "data"), dirs_exist_ok=True)
     scenario = os.path.join(workdir, "scenario.yaml")
     open(scenario, "w").write(text)
     disp = re.sub(r"^scenario: .*$", "scenario: scenario.yaml", open(DISPERSIONS).read(), flags=re.M)
@@ -76,13 +84,39 @@ def miss_km(lat_deg, lon_deg, target):
     return 2 * MARS_MEAN_RADIUS_M * np.arcsin(np.sqrt(a)) / 1000.0
 
 
-def measure(canopy, label, times, banks, gain, runs):
+def nominal(canopy, work, times, banks, gain):
+    scenario, dispersions = variant_files(work, times, banks, gain)
+    out = os.path.join(work, "nominal")
+    shutil.rmtree(out, ignore_errors=True)
+    subprocess.run([canopy, "sim", scenario, "--out", out, "--history-rate", "0", "--quiet"],
+                   check=True, stderr=subprocess.DEVNULL)
+    s = json.load(open(os.path.join(out, "summary.json")))
+    ev = {e["name"]: e["time_s"] for e in s["events"]}
+    return s, ev["supersonic_mortar_command"] - ev["entry_interface"], scenario, dispersions
+
+
+def fit_segment(canopy, work, margin, gain):
+    """The 131 deg segment's length (s) whose nominal commands the mortar 388 s after entry: a
+    longer lift-down segment flies a shorter entry."""
+    lo, hi = 1.0, 150.0
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        try:
+            _, after, _, _ = nominal(canopy, work, *schedule(mid, margin), gain)
+        except subprocess.CalledProcessError:
+            after = 0.0  # so much lift down that the vehicle lands before the mortar
+        if after > PAPER_DEPLOY_AFTER_ENTRY_S:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def measure(canopy, margin, gain, runs):
     with tempfile.TemporaryDirectory() as work:
-        scenario, dispersions = variant_files(work, times, banks, gain)
-        nominal = os.path.join(work, "nominal")
-        subprocess.run([canopy, "sim", scenario, "--out", nominal, "--history-rate", "0", "--quiet"], check=True)
-        s = json.load(open(os.path.join(nominal, "summary.json")))
-        entry = next(e["time_s"] for e in s["events"] if e["name"] == "entry_interface")
+        segment = fit_segment(canopy, work, margin, gain)
+        times, banks = schedule(segment, margin)
+        s, after, scenario, dispersions = nominal(canopy, work, times, banks, gain)
         dep = s["deploys"]["supersonic_chute"]
         target = (s["touchdown"]["lander"]["latitude_deg"], s["touchdown"]["lander"]["longitude_deg"])
         out = os.path.join(work, "campaign")
@@ -98,10 +132,12 @@ def measure(canopy, label, times, banks, gain, runs):
         rev = col("guidance.reversals")
         p50, p90, p99 = np.percentile(m, [50, 90, 99])
         print(
-            "| %s | %.1f s, %.0f m, %.0f Pa | %d / %d | %.1f / %.1f / %.1f km | %d (%.1f %%) | %.0f / %.0f m | %.2f m/s | %.2f |"
+            "| %.0f | %.0f | %.1f s | %.1f s, %.0f m, %.0f Pa | %d / %d | %.1f / %.1f / %.1f km | %d (%.1f %%) | %.0f / %.0f m | %.2f m/s | %.2f |"
             % (
-                label,
-                dep["time_s"] - entry,
+                margin,
+                gain,
+                segment,
+                after,
                 dep["altitude_m"],
                 dep["dynamic_pressure_pa"],
                 ok.sum(),
@@ -118,19 +154,43 @@ def measure(canopy, label, times, banks, gain, runs):
             ),
             flush=True,
         )
+        return {
+            "margin": margin, "gain": gain, "times": times, "banks": banks,
+            "within": (m < 10).mean(), "p99": p99, "alt_p1": np.percentile(alt, 1),
+        }
+
+
+def write(best):
+    text = open(SCENARIO).read()
+    line = "      bank_schedule: {time_s: [%s], bank_deg: [%s]}" % (
+        ", ".join("%.1f" % t for t in best["times"]),
+        ", ".join("%.1f" % b for b in best["banks"]),
+    )
+    text, n1 = re.subn(r"^      bank_schedule: .*$", line, text, flags=re.M)
+    text, n2 = re.subn(r"^(  overcontrol_gain: )\S+", r"\g<1>%s" % best["gain"], text, flags=re.M)
+    if n1 != 1 or n2 != 1:
+        sys.exit("the scenario's bank_schedule or overcontrol_gain line was not found")
+    open(SCENARIO, "w").write(text)
+    print("wrote %s: bank schedule %s, overcontrol gain %s" % (SCENARIO, line.strip(), best["gain"]))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=300)
+    ap.add_argument("--runs", type=int, default=200)
+    ap.add_argument("--write", action="store_true", help="write the chosen point into the scenario")
     ap.add_argument("--canopy", default=os.path.join(ROOT, "target", "release", "canopy"))
     a = ap.parse_args()
     if not os.access(a.canopy, os.X_OK):
         sys.exit("%s: not found; run `cargo build --release` first" % a.canopy)
-    print("| reference | nominal supersonic deploy (after entry) | runs ok | miss p50 / p90 / p99 | within 10 km | deploy altitude p1 / median | hardest touchdown | reversals per run |")
-    print("|---|---|---|---|---|---|---|---|")
-    for label, times, banks, gain in VARIANTS:
-        measure(a.canopy, label, times, banks, gain, a.runs)
+    print("| margin deg | K | 131 deg segment | nominal mortar command (after entry), deploy altitude, q | runs ok | miss p50 / p90 / p99 | within 10 km | deploy altitude p1 / median | hardest touchdown | reversals per run |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    points = [measure(a.canopy, m, k, a.runs) for m in MARGINS_DEG for k in GAINS]
+    ok = [p for p in points if p["alt_p1"] >= DEPLOY_FLOOR_M] or points
+    best = max(ok, key=lambda p: (p["within"], -p["p99"]))
+    print("chosen: margin %.0f deg, K %.0f (%.1f %% within 10 km, p99 %.1f km, deploy altitude p1 %.0f m)"
+          % (best["margin"], best["gain"], 100 * best["within"], best["p99"], best["alt_p1"]))
+    if a.write:
+        write(best)
 
 
 if __name__ == "__main__":

@@ -92,12 +92,14 @@ fn loads_percentiles_margins_and_worst_runs() {
         max: Some(990e3),
         min: None,
         percentile: None,
+        probability: None,
     };
     let missing = Requirement {
         column: "line.*.stretch_n".into(),
         max: Some(1.0),
         min: None,
         percentile: None,
+        probability: None,
     };
     let r = build(&input(&t, &meta, vec![req, missing])).unwrap();
     // judged as `canopy check` judges: the failed run fails the first check, a pattern that

@@ -4,6 +4,7 @@
 mod apparent_mass;
 mod common;
 mod convergence;
+mod deployed_inertia;
 mod determinism;
 mod entry;
 mod guidance;

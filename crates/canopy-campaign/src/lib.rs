@@ -142,7 +142,14 @@ impl<'a> Campaign<'a> {
                     .collect()
             })
             .unwrap_or_default();
-        let columns = schema::columns(&source.base().scenario, &units);
+        let target = source
+            .base()
+            .report
+            .target
+            .as_ref()
+            .filter(|t| t.downrange_m.is_finite())
+            .map(|t| (t.downrange_m, t.crossrange_m));
+        let columns = schema::columns(&source.base().scenario, &units, target);
         Campaign {
             source,
             dispersions,

@@ -38,6 +38,9 @@ pub enum Extract {
     Pair(usize, u8),
     /// Body name: 0 latitude, 1 longitude, 2 downrange, 3 crossrange, 4 speed, 5 time.
     Touchdown(String, u8),
+    /// Distance of the body's touchdown from the target, in the downrange / crossrange plane
+    /// (the target's downrange and crossrange, m).
+    Miss(String, f64, f64),
     /// Event time by name.
     Event(String),
     /// 1 if the named event was fired by its backup trigger, 0 by its own, NaN if it did not
@@ -96,7 +99,13 @@ pub fn input_unit(doc: &serde_yaml::Value, path: &str, apply: &str) -> &'static 
 }
 
 /// Columns for a scenario and its dispersion inputs (name without `in.`, unit).
-pub fn columns(sc: &Scenario, inputs: &[(String, &'static str)]) -> Vec<ColumnSpec> {
+/// `target`: the report target's downrange and crossrange (m), when the scenario has one placed
+/// by a touchdown reference: the first body, the vehicle that lands, then has a miss column.
+pub fn columns(
+    sc: &Scenario,
+    inputs: &[(String, &'static str)],
+    target: Option<(f64, f64)>,
+) -> Vec<ColumnSpec> {
     let mut c = vec![
         ColumnSpec {
             name: col::RUN_ID.into(),
@@ -161,6 +170,13 @@ pub fn columns(sc: &Scenario, inputs: &[(String, &'static str)]) -> Vec<ColumnSp
                 Extract::Touchdown(n.clone(), k),
             ));
         }
+    }
+    if let (Some((dr, cr)), Some(b)) = (target, sc.bodies.first()) {
+        c.push(out(
+            col::touchdown(&b.name, col::TOUCHDOWN_MISS),
+            "m",
+            Extract::Miss(b.name.clone(), dr, cr),
+        ));
     }
     for e in &sc.events {
         c.push(out(
@@ -229,6 +245,10 @@ fn extract(o: &RunOutput, e: &Extract) -> f64 {
                 t.speed_mps,
                 t.time_s,
             ][*k as usize],
+            None => nan,
+        },
+        Extract::Miss(name, dr, cr) => match o.touchdowns.iter().find(|t| &t.body == name) {
+            Some(t) => (t.downrange_m - dr).hypot(t.crossrange_m - cr),
             None => nan,
         },
         Extract::GuidanceReversals => o.guidance.as_ref().map_or(nan, |g| g.reversals as f64),

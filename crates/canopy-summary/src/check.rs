@@ -1,11 +1,14 @@
 //! Requirements on a campaign's summary: every matching column's worst value (or a percentile
-//! of it) against a bound, plus "no run failed".
+//! of it) against a bound, or the probability of crossing the bound judged by its confidence
+//! bound, plus "no run failed".
 //!
 //! ```yaml
 //! requirements:
 //!   - {column: "line.*.peak_n", max: 120000.0}                 # every run
 //!   - {column: "recontact.lander.*.min_clearance_m", min: 0.0}
 //!   - {column: "touchdown.lander.speed_mps", percentile: 99, max: 3.0}
+//!   # P(clearance < 0) below 0.3 % at 95 % confidence (one-sided Clopper-Pearson)
+//!   - {column: "recontact.*.min_clearance_m", min: 0.0, probability: 0.003, confidence: 0.95}
 //! ```
 
 use crate::columns;
@@ -23,6 +26,18 @@ pub struct Requirement {
     pub min: Option<f64>,
     /// Percentile (0-100) the bound applies to; None means every run.
     pub percentile: Option<f64>,
+    /// A probability requirement: the probability of a run crossing the bound, bounded above
+    /// at `confidence`, must not exceed this.
+    pub probability: Option<Probability>,
+}
+
+/// The probability form of a requirement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Probability {
+    /// Largest allowed probability of crossing the bound, 0-1.
+    pub max: f64,
+    /// Confidence of the one-sided Clopper-Pearson upper bound it is judged by, 0-1.
+    pub confidence: f64,
 }
 
 /// The verdict on one column (or on the failed runs, or on a pattern that matched nothing).
@@ -71,7 +86,10 @@ pub fn parse(v: &serde_yaml::Value) -> Result<Vec<Requirement>, String> {
             max: None,
             min: None,
             percentile: None,
+            probability: None,
         };
+        let mut probability = None;
+        let mut confidence = None;
         for (k, v) in m {
             let key = k.as_str().unwrap_or("");
             let num = || {
@@ -97,6 +115,19 @@ pub fn parse(v: &serde_yaml::Value) -> Result<Vec<Requirement>, String> {
                     }
                     req.percentile = Some(p);
                 }
+                "probability" | "confidence" => {
+                    let x = num()?;
+                    if !(x > 0.0 && x < 1.0) {
+                        return Err(format!(
+                            "requirements[{i}].{key}: must be between 0 and 1 (exclusive), got {x}"
+                        ));
+                    }
+                    if key == "probability" {
+                        probability = Some(x);
+                    } else {
+                        confidence = Some(x);
+                    }
+                }
                 other => return Err(format!("requirements[{i}]: unknown field `{other}`")),
             }
         }
@@ -104,6 +135,25 @@ pub fn parse(v: &serde_yaml::Value) -> Result<Vec<Requirement>, String> {
             return Err(format!(
                 "requirements[{i}]: needs `column` and `max` or `min`"
             ));
+        }
+        match (probability, confidence) {
+            (Some(max), c) => {
+                if req.percentile.is_some() {
+                    return Err(format!(
+                        "requirements[{i}]: `probability` and `percentile` are two ways to judge the same bound; give one"
+                    ));
+                }
+                req.probability = Some(Probability {
+                    max,
+                    confidence: c.unwrap_or(0.95),
+                });
+            }
+            (None, Some(_)) => {
+                return Err(format!(
+                    "requirements[{i}].confidence: needs `probability`"
+                ));
+            }
+            (None, None) => {}
         }
         out.push(req);
     }
@@ -276,6 +326,10 @@ pub fn evaluate_columns<C: AsRef<[f64]>>(
                         .cloned()
                         .fold((f64::INFINITY, 0), |a, x| if x.0 < a.0 { x } else { a })
                 };
+                if let Some(pr) = r.probability {
+                    out.push(probability_verdict(name, &unit, &present, is_max, b, pr));
+                    continue;
+                }
                 let (stat, label, words) = match r.percentile {
                     Some(p) => {
                         let mut s: Vec<f64> = present.iter().map(|x| x.0).collect();
@@ -312,6 +366,49 @@ pub fn evaluate_columns<C: AsRef<[f64]>>(
         }
     }
     out
+}
+
+/// The verdict of a probability requirement on one column: the runs whose value crosses `bound`,
+/// and the one-sided Clopper-Pearson upper bound on their probability against the allowed one.
+fn probability_verdict(
+    name: &str,
+    unit: &str,
+    present: &[(f64, u64)],
+    is_max: bool,
+    bound: f64,
+    pr: Probability,
+) -> Verdict {
+    let crosses = |x: f64| if is_max { x > bound } else { x < bound };
+    let k = present.iter().filter(|(x, _)| crosses(*x)).count();
+    let n = present.len();
+    let upper = canopy_stats::binomial_upper_bound(k as u64, n as u64, pr.confidence);
+    let worst = present
+        .iter()
+        .copied()
+        .reduce(|a, x| {
+            let worse = if is_max { x.0 > a.0 } else { x.0 < a.0 };
+            if worse { x } else { a }
+        })
+        .map(|x| x.1);
+    let side = if is_max { "above" } else { "below" };
+    let conf = pr.confidence * 100.0;
+    let margin = pr.max - upper;
+    Verdict {
+        what: format!(
+            "{name} {side} {bound} {unit} in {k} of {n} runs: P <= {upper:.2e} at {conf}% confidence, allowed {}",
+            pr.max
+        ),
+        pass: margin >= 0.0,
+        column: name.to_string(),
+        unit: "1".to_string(),
+        statistic: format!("P({} {bound})", if is_max { ">" } else { "<" }),
+        value: upper,
+        op: "<=".into(),
+        bound: pr.max,
+        margin,
+        n,
+        worst_run: worst,
+    }
 }
 
 #[cfg(test)]
@@ -353,6 +450,7 @@ mod tests {
             max: Some(max),
             min: None,
             percentile: p,
+            probability: None,
         };
         let v = evaluate(
             &[
@@ -371,5 +469,50 @@ mod tests {
             "90th percentile of 0..99 by nearest rank is 89"
         );
         assert!(!v[4].pass);
+    }
+
+    #[test]
+    fn probability_verdicts_bound_the_crossing_probability() {
+        let n = 1000u64;
+        let t = |bad: u64| {
+            vec![
+                TypedColumn {
+                    name: "run_id".into(),
+                    unit: "1".into(),
+                    values: Values::U64((0..n).collect()),
+                },
+                TypedColumn {
+                    name: "status".into(),
+                    unit: "".into(),
+                    values: Values::Text(vec![Some("ok".into()); n as usize]),
+                },
+                TypedColumn {
+                    name: "gap_m".into(),
+                    unit: "m".into(),
+                    values: Values::F64((0..n).map(|i| if i < bad { -1.0 } else { 1.0 }).collect()),
+                },
+            ]
+        };
+        let req = parse(&serde_yaml::from_str(
+            "[{column: gap_m, min: 0.0, probability: 0.003, confidence: 0.95}]",
+        ).unwrap())
+        .unwrap();
+        // 0 of 1000: the bound is 1 - 0.05^(1/1000) = 2.99e-3, inside 0.003
+        let v = evaluate(&req, &t(0));
+        assert!(v[1].pass, "{:?}", v[1]);
+        assert!((v[1].value - (1.0 - 0.05f64.powf(1e-3))).abs() < 1e-9);
+        // 1 of 1000 crosses: the bound rises to 4.7e-3 and fails, naming the worst run
+        let v = evaluate(&req, &t(1));
+        assert!(!v[1].pass && v[1].value > 4.6e-3 && v[1].value < 4.8e-3, "{:?}", v[1]);
+        assert_eq!(v[1].worst_run, Some(0));
+        assert!(v[1].what.contains("1 of 1000 runs"), "{}", v[1].what);
+    }
+
+    #[test]
+    fn probability_needs_a_bound_and_excludes_percentile() {
+        let bad = |y: &str| parse(&serde_yaml::from_str(y).unwrap()).unwrap_err();
+        assert!(bad("[{column: a, min: 0, probability: 0.01, percentile: 99}]").contains("give one"));
+        assert!(bad("[{column: a, min: 0, confidence: 0.9}]").contains("needs `probability`"));
+        assert!(bad("[{column: a, min: 0, probability: 1.5}]").contains("between 0 and 1"));
     }
 }

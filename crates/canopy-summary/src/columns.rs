@@ -130,6 +130,9 @@ pub fn recontact(a: &str, b: &str, field: &str) -> String {
     format!("recontact.{a}.{b}.{field}")
 }
 
+/// The touchdown field for the first body's distance from the report target, m.
+pub const TOUCHDOWN_MISS: &str = "miss_m";
+
 /// `touchdown.<body>.<field>`.
 pub fn touchdown(body: &str, field: &str) -> String {
     format!("touchdown.{body}.{field}")
