@@ -83,8 +83,8 @@ aero:
     cmq: [0.0]
   supersonic_dgb:
     type: parachute
-    reference_area_m2: 207.39  # pi D0^2 / 4
-    diameter_m: 16.25          # fitted to the paper's facts: cargo run --release --example
+    reference_area_m2: 213.82  # pi D0^2 / 4
+    diameter_m: 16.5           # fitted to the paper's facts: cargo run --release --example
     # calibrate_nominal -- --write (reports/nominal/README.md). The paper's canopy is "similar to
     # that used for Viking and Pathfinder" (Viking BLDT 16.2 m, docs/physics-reference.md#viking-bldt);
     # MSL flew 21.35 m (Cruz et al., JSR 51(4) 2014, data sheet 4.1). Dispersible.
@@ -135,7 +135,7 @@ parts:
     cm_m: [-0.45, 0.0, 0.0]
     inertia_kg_m2: [975.0, 490.0, 490.0]      # assumption: conical shell (data sheet 1.2)
   backshell:
-    mass_kg: 325.0             # assumption (data sheet 1.1)
+    mass_kg: 300.0             # assumption (data sheet 1.1)
     cm_m: [-2.10, 0.0, 0.0]
     inertia_kg_m2: [710.0, 660.0, 660.0]      # assumption (data sheet 1.2)
   supersonic_pack:
@@ -161,18 +161,16 @@ bodies:
     touchdown_height_m: 1.0    # assumption: cg height on its legs
     initial:
       entry:
-        # The paper's state 60 s before entry (5.65 km/s at -15.73 deg), read as planet-relative;
-        # the paper gives no frame, heading, latitude or radius. Fitted: the radius that enters
-        # (3522.2 km, paper) 60 s later and the heading that enters at the paper's -12.13 deg,
-        # planet-relative (cargo run --release --example fit_entry_state -- --write); read as
-        # inertial, no heading gives more than -12.40 deg (docs/edl-design-data.md 4)
-        radius_m: 3604213
-        latitude_deg: 0.0      # assumption: an equatorial approach
+        # derived: the radius from which 5.65 km/s at -15.73 deg (paper) reaches the paper's entry
+        # radius of 3522.2 km 60 s later (two-body); the paper gives -12.13 deg at entry, this
+        # state gives -12.40 deg (see reports/nominal/README.md)
+        radius_m: 3605000.0
+        latitude_deg: 0.0      # assumption: equatorial approach heading east
         longitude_deg: 0.0
         speed_mps: 5650.0      # paper
         flight_path_deg: -15.73   # paper
-        heading_deg: 32.71
-        velocity_frame: planet_relative   # the fit reads the paper this way (above)
+        heading_deg: 90.0
+        velocity_frame: inertial  # assumption: the paper does not say; entry states are usually inertial
       attitude: {alpha_deg: -16.0, bank_deg: 0.0}
     controller:
       # phase-plane, three axes independent (paper; Calhoun & Queen, AIAA 2002-4504). Settings are
@@ -183,12 +181,11 @@ bodies:
       rate_deadband_dps: [2.0, 2.0, 2.0]
       torque_nm: [1000.0, 1000.0, 1000.0]
       alpha_deg: -16.0         # trim angle (paper: about -15 deg; data sheet 1.3: -16 deg for L/D 0.24)
-      # The guidance's reference (below): lift up through the pull-out, 131 deg (lift partly
-      # down) to keep the vehicle from skipping out, then a final bank, the margin, that leaves
-      # the guidance lift both ways. Margin and overcontrol gain are chosen, and the 131 deg
-      # segment's length fitted so the nominal commands the mortar at the paper's 388 s after
-      # entry, by python3 scripts/reference_margin.py --write (reports/trades/guidance-reference)
-      bank_schedule: {time_s: [0.0, 176.0, 191.0, 219.0, 234.0], bank_deg: [0.0, 0.0, 131.0, 131.0, 60.0]}
+      # assumption: a bank schedule standing in for the Apollo-derived terminal-point guidance
+      # (paper): lift up through the pull-out, 131 deg (lift partly down) to stop the vehicle
+      # skipping out, lift up again to flatten the final descent and raise the deploy point. The
+      # times were chosen so the Mach 2.2 deploy falls near the paper's 388 s after entry.
+      bank_schedule: {time_s: [0.0, 176.0, 191.0, 213.0, 228.0], bank_deg: [0.0, 0.0, 131.0, 131.0, 0.0]}
     propulsion:
       # terminal descent: 8 throttled MR-80B engines, 3.6 kN each at most (data sheet 6)
       max_thrust_n: 28800.0
@@ -206,13 +203,13 @@ bodies:
     aero: supersonic_dgb
     # inflated projected radius 0.375 D0: MSL's 21.35 m canopy is "nearly 16 m" across (data
     # sheet 4.1); written with D0 by calibrate_nominal
-    bounding_radius_m: 6.09
+    bounding_radius_m: 6.19
     # recontact shape (docs/recontact.md): the packed bag until line stretch, then the canopy
     # growing to its inflated projected radius; assumption: a bag 0.7 m across in the mortar
     shape:
       kind: parachute
       packed_radius_m: 0.35
-      canopy_radius_m: 6.09
+      canopy_radius_m: 6.19
   backshell:
     parts: [backshell]
     aero: backshell
@@ -304,7 +301,7 @@ events:
   # cargo run --release --example calibrate_nominal -- --write)
   supersonic_mortar_command:
     after: balance_mass_jettison
-    trigger: {quantity: navigated_speed_mps, body: lander, below: 516.9}
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 515.8}
   supersonic_mortar:           # ... which fires after its delay (nominal 0, dispersed in campaigns)
     trigger: {quantity: time_since, event: supersonic_mortar_command, above: 0.0}
     actions:
@@ -342,7 +339,7 @@ events:
   # mortar waits until it is clear (subsonic_mortar below)
   subsonic_deploy:
     after: supersonic_line_stretch
-    trigger: {quantity: navigated_speed_mps, body: lander, below: 190.7}
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 191.0}
     # assumption: a backup so the subsonic chute never leaves too late to slow the lander before
     # separation. Without it, in the 2000-run campaign, every lander that hit the ground faster
     # than 3 m/s (16 runs) had deployed below 1.8 km above ground (nominal: 2.7 km); 2 km leaves
@@ -413,8 +410,10 @@ guidance:
   mode: guided                 # open_loop: fly the bank_schedule (the reference itself)
   reference_end: supersonic_mortar_command
   lod_onboard: 0.24            # L/D 0.24 at the -16 deg trim (data sheet 1.3; Mendeck & Craig 2011)
-  # chosen with the reference's margin by the sweep named at the bank_schedule (Apollo used 4,
-  # design note 1.3; MSL's value not found)
+  # assumption: K = 1, not Apollo's 4 (design note 1.3 and §8; MSL's value not found). This
+  # reference flies full lift up for most of the entry, so only down-lift corrections exist
+  # there, and a larger gain's early over-correction to "short" cannot be undone (with a
+  # reference that has lift both ways, K = 2 is best: design note §10)
   overcontrol_gain: 1.0
   drag_start_mps2: 1.96        # range control from 0.2 Earth g (Zheng et al. 2015; design note 2.1)
   heading_alignment_mps: 1500.0  # assumption: MSL's 1100 m/s is unconfirmed (design note 2.5); 1500 leaves heading alignment time to null a crossrange error before the controller is switched off at Mach 3 (design note §8)
@@ -467,38 +466,38 @@ observers:
     arming_time_s: 5.0
   # the nominal entry point and heading (initial state above), fixed here so that a dispersed
   # entry state does not move the frame its touchdown is measured in
-  touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 32.71}
+  touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 90.0}
 
 report:                        # drawn by `canopy report`
   deploy_envelopes:
     # assumption: the envelope this canopy would be qualified to. MSL's 21.5 m DGB was qualified
     # up to Mach 2.2 and 750 Pa (Sengupta et al. 2008, docs/edl-design-data.md 2), above its
-    # ~Mach 2 nominal deploy; this scenario deploys its 16.25 m canopy at the paper's Mach 2.2 on
+    # ~Mach 2 nominal deploy; this scenario deploys its 16.5 m canopy at the paper's Mach 2.2 on
     # a navigated-speed trigger, so its box sits the same ~0.2 above: Mach 2.4. q: the MSL
-    # canopy's design load (its 750 Pa) on this canopy's smaller area, 750 x (21.5 / 16.25)^2
-    # = 1310 Pa (derived: the opening load goes with q S0)
-    - {body: supersonic_chute, mach: [0.0, 2.4], dynamic_pressure_pa: [0.0, 1310.0], label: "assumed qualification: M <= 2.4, q <= 1310 Pa"}
+    # canopy's design load (its 750 Pa) on this canopy's smaller area, 750 x (21.5 / 16.5)^2
+    # = 1270 Pa (derived: the opening load goes with q S0)
+    - {body: supersonic_chute, mach: [0.0, 2.4], dynamic_pressure_pa: [0.0, 1270.0], label: "assumed qualification: M <= 2.4, q <= 1270 Pa"}
   # assumption: the paper names no landing site; the target is the nominal run's lander touchdown
   # (written by cargo run --release --example calibrate_nominal -- --write), so the ellipse and
   # the miss are the dispersion about nominal
-  target: {latitude_deg: 19.69630, longitude_deg: 14.95314}
+  target: {latitude_deg: -0.62815, longitude_deg: 22.03295}
 
 requirements:                  # checked by `canopy run --check` / `canopy check`
   # Loads. assumption: this canopy's riser is designed to the MSL DGB's design drag, 289 kN
-  # (docs/edl-design-data.md 6), on its smaller area: 289 x (16.25 / 21.5)^2 = 165 kN; each of
+  # (docs/edl-design-data.md 6), on its smaller area: 289 x (16.5 / 21.5)^2 = 170 kN; each of
   # the three bridle legs to half of it (a leg takes a third in steady flight, paper; half when
   # the vehicle swings onto two legs). The subsonic chute hangs on the same riser and bridle
   # design. The paper's "below 120 kN" is an observation of its nominal, not a limit.
   # assumption: judged at the 99.87th percentile (the 3-sigma load a limit load is held against)
-  - {column: "line.*_riser.peak_n", percentile: 99.87, max: 165000.0}
-  - {column: "line.*_bridle_*.peak_n", percentile: 99.87, max: 82500.0}
+  - {column: "line.*_riser.peak_n", percentile: 99.87, max: 170000.0}
+  - {column: "line.*_bridle_*.peak_n", percentile: 99.87, max: 85000.0}
   # Recontact: every watched pair (docs/recontact.md), in every run. With no recontact in N
   # runs the probability is below 3 / N at 95 % (0.15 % over the 2000-run campaign); a pair's
   # probability bound can be required instead, e.g. {..., probability: 0.003, confidence: 0.95}
   - {column: "recontact.*.min_clearance_m", min: 0.0}
   # the deploy box above, in every run
   - {column: "deploy.supersonic_chute.mach", max: 2.4}
-  - {column: "deploy.supersonic_chute.dynamic_pressure_pa", max: 1310.0}
+  - {column: "deploy.supersonic_chute.dynamic_pressure_pa", max: 1270.0}
   # landing: the powered descent's touchdown limit (its propulsion aims at 1.5 m/s), and the
   # Smart Lander's goal of landing within 10 km of the target (Lockwood et al.,
   # docs/edl-design-data.md 7), for 99 % of landers

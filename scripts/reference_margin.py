@@ -14,8 +14,12 @@ partial bank leaves it lift both ways. For every margin and gain of the grid thi
   supersonic deploy altitude p1 / median, and bank reversals per run.
 
 It chooses the point with the most landers within 10 km among those whose deploy altitude p1 is
-at least 6 km (Mars 2020's deploy floor, docs/edl-design-data.md 2), and with `--write` writes its
-bank schedule and gain into the scenario.
+at least 6 km (Mars 2020's deploy floor, docs/edl-design-data.md 2) and whose margin is within the
+guidance's heading-alignment bank limit (`guidance.heading_max_bank_deg`, 30 deg), and with
+`--write` writes its bank schedule and gain into the scenario. A margin still flown when heading
+alignment starts (1500 m/s here) is capped by it, so the guided nominal does not fly its own
+reference: check `sim::guidance::nominal_guided_run_reaches_the_reference_deploy_point` after
+writing.
 
 Usage (from the repository root, after `cargo build --release`):
 
@@ -51,6 +55,7 @@ PULL_OUT_S = 176.0  # lift up until the pull-out, then a 15 s roll to 131 deg an
 ROLL_S = 15.0
 PAPER_DEPLOY_AFTER_ENTRY_S = 388.0  # paper
 DEPLOY_FLOOR_M = 6000.0
+HEADING_MAX_BANK_DEG = 30.0  # the scenario's guidance.heading_max_bank_deg
 
 
 def schedule(segment_s, margin_deg):
@@ -185,7 +190,7 @@ def main():
     print("| margin deg | K | 131 deg segment | nominal mortar command (after entry), deploy altitude, q | runs ok | miss p50 / p90 / p99 | within 10 km | deploy altitude p1 / median | hardest touchdown | reversals per run |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     points = [measure(a.canopy, m, k, a.runs) for m in MARGINS_DEG for k in GAINS]
-    ok = [p for p in points if p["alt_p1"] >= DEPLOY_FLOOR_M] or points
+    ok = [p for p in points if p["alt_p1"] >= DEPLOY_FLOOR_M and p["margin"] <= HEADING_MAX_BANK_DEG] or points
     best = max(ok, key=lambda p: (p["within"], -p["p99"]))
     print("chosen: margin %.0f deg, K %.0f (%.1f %% within 10 km, p99 %.1f km, deploy altitude p1 %.0f m)"
           % (best["margin"], best["gain"], 100 * best["within"], best["p99"], best["alt_p1"]))
