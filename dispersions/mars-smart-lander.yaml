@@ -104,20 +104,23 @@ parameters:
 
   # ---------------------------------------------------------------------------------------------
   # Deployment timing
-  # The flight computer commands the mortar on its navigated speed (the paper's Mach 2.2 as a
-  # speed, scenario), so the navigation errors above move the trigger; the true Mach at deploy
-  # spreads with the atmosphere's temperature and winds as well. The mortar then fires after its
-  # delay (events.supersonic_mortar, nominal 0 s).
+  # The flight computer commands the mortar at Mach 2.2 (paper) with a navigated-Mach error; the
+  # mortar then fires after its delay (events.supersonic_mortar, nominal 0 s).
   - path: events.supersonic_mortar.trigger.above
     apply: absolute
     # assumption: command-to-fire latency of a pyrotechnic mortar, 0-0.3 s uniform (no published
     # MSL value in the reference set); a delay lowers the deploy Mach slightly
     distribution: {type: uniform, min: 0.0, max: 0.3}
-  - path: events.subsonic_mortar.trigger.above
+  - path: events.supersonic_mortar_command.trigger.below
     apply: delta
-    # assumption: the same pyrotechnic latency, 0-0.3 s uniform, added to the subsonic mortar's
-    # timer (its nominal delay after the backshell release, scenario)
-    distribution: {type: uniform, min: 0.0, max: 0.3}
+    # assumption: navigated-Mach error of the deploy trigger, 1-sigma 0.02, clipped at 3-sigma
+    distribution: {type: normal, mean: 0.0, sigma: 0.02}
+    bounds: [-0.06, 0.06]
+  - path: events.subsonic_deploy.trigger.below
+    apply: delta
+    # assumption: the same navigated-Mach error at the Mach 0.8 subsonic deploy (paper)
+    distribution: {type: normal, mean: 0.0, sigma: 0.02}
+    bounds: [-0.06, 0.06]
   - path: aero.supersonic_dgb.inflation.fill_constant
     apply: absolute
     # data sheet 4.4: n = 11 derived from ASPIRE SR03, "disperse 8-14"

@@ -6,7 +6,8 @@
 //! `--write` it writes the overshoot law's best compromise into the scenario (D0, S0, backshell
 //! mass, the Mars 2020 overshoot and the report target, which is the fitted run's lander
 //! touchdown), editing only those values so every comment stays, and the two deploy triggers'
-//! navigated speeds: the speeds at which the nominal flies the paper's Mach 2.2 and Mach 0.8.
+//! navigated speeds when they are navigated-speed triggers: the speeds at which the nominal flies
+//! the paper's Mach 2.2 and Mach 0.8.
 //!
 //! ```sh
 //! cargo run --release --example calibrate_nominal            # print the grid and residuals
@@ -335,8 +336,17 @@ fn main() {
         std::fs::write(&file, &t).unwrap();
         let fitted_src = canopy_config::load_source(&file).unwrap_or_else(|e| panic!("{e}"));
         let (v_supersonic, v_subsonic) = mach_equivalent_speeds(&fitted_src);
-        t = set_trigger(&t, "supersonic_mortar_command", v_supersonic);
-        t = set_trigger(&t, "subsonic_deploy", v_subsonic);
+        // only a navigated-speed trigger takes a speed; a Mach trigger keeps the paper's Mach
+        let on_speed = |e: &str| {
+            fitted_src.document["events"][e]["trigger"]["quantity"].as_str()
+                == Some("navigated_speed_mps")
+        };
+        if on_speed("supersonic_mortar_command") {
+            t = set_trigger(&t, "supersonic_mortar_command", v_supersonic);
+        }
+        if on_speed("subsonic_deploy") {
+            t = set_trigger(&t, "subsonic_deploy", v_subsonic);
+        }
         println!(
             "navigated speed at the paper's deploy Mach numbers: Mach 2.2 {v_supersonic:.2} m/s, Mach 0.8 {v_subsonic:.2} m/s"
         );

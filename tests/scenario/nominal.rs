@@ -49,18 +49,14 @@ fn deploys_near_the_papers_mach_and_times() {
     };
     let sup = d("supersonic_chute");
     let sub = d("subsonic_chute");
-    // the triggers are navigated speeds, written by calibrate_nominal to 0.1 m/s as the speeds
-    // at which the nominal flies Mach 2.2 and 0.8: within 5e-3 in Mach (0.1 m/s is 4e-4, and
-    // the reference the fit flew ends a step apart from the shipped one's)
+    // Mach triggers are located to 1e-9 s, so the Mach at firing is the threshold
     assert!(
-        (sup.mach - 2.2).abs() < 5e-3,
+        (sup.mach - 2.2).abs() < 1e-3,
         "supersonic deploy Mach {}",
         sup.mach
     );
-    // the subsonic mortar fires 1 s after the backshell release at the Mach 0.8 speed, the
-    // lander still slowing: within 0.03
     assert!(
-        (sub.mach - 0.8).abs() < 0.03,
+        (sub.mach - 0.8).abs() < 1e-3,
         "subsonic deploy Mach {}",
         sub.mach
     );
