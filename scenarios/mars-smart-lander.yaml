@@ -83,8 +83,8 @@ aero:
     cmq: [0.0]
   supersonic_dgb:
     type: parachute
-    reference_area_m2: 213.82  # pi D0^2 / 4
-    diameter_m: 16.5           # fitted to the paper's facts: cargo run --release --example
+    reference_area_m2: 220.35  # pi D0^2 / 4
+    diameter_m: 16.75          # fitted to the paper's facts: cargo run --release --example
     # calibrate_nominal -- --write (reports/nominal/README.md). The paper's canopy is "similar to
     # that used for Viking and Pathfinder" (Viking BLDT 16.2 m, docs/physics-reference.md#viking-bldt);
     # MSL flew 21.35 m (Cruz et al., JSR 51(4) 2014, data sheet 4.1). Dispersible.
@@ -121,7 +121,9 @@ parts:
     mass_kg: 2313.0            # data sheet 1.1: 2370 kg lander under the chute less the 57 kg subsonic chute
     cm_m: [-1.30, 0.0, -0.047] # assumption: axial station; with the balance masses below, the entry
                                # vehicle's cg sits 0.124 m off axis, the -16 deg trim (data sheet 1.3)
-    inertia_kg_m2: [2370.0, 1920.0, 1920.0]   # assumption (data sheet 1.2)
+    # derived: closes the entry vehicle's composite on the data sheet's assumed 4360 / 3300 kg m^2
+    # (data sheet 1.2; docs/edl-design-data.md 3): radii of gyration 0.96 m roll, 0.71 m pitch
+    inertia_kg_m2: [2117.0, 1160.0, 1160.0]
   balance_masses:
     mass_kg: 150.0             # MSL entry balance masses, 6 x 25 kg, dropped before chute deploy
                                # (docs/physics-reference.md#msl-masses)
@@ -133,17 +135,22 @@ parts:
     cm_m: [-0.45, 0.0, 0.0]
     inertia_kg_m2: [975.0, 490.0, 490.0]      # assumption: conical shell (data sheet 1.2)
   backshell:
-    mass_kg: 375.0             # assumption (data sheet 1.1)
+    mass_kg: 325.0             # assumption (data sheet 1.1)
     cm_m: [-2.10, 0.0, 0.0]
     inertia_kg_m2: [710.0, 660.0, 660.0]      # assumption (data sheet 1.2)
   supersonic_pack:
     mass_kg: 45.0              # MSL DGB "about 100 pounds" (data sheet 1.1)
     cm_m: [-2.90, 0.0, 0.0]    # mortar on the backshell apex
-    inertia_kg_m2: [1920.0, 1200.0, 1200.0]   # assumption: inflated canopy shell (data sheet 1.2)
+    # packed: a bag of Mars 2020's pack density and aspect (docs/edl-design-data.md 3, derived);
+    # from line stretch the canopy laid out on its lines (deploy_inertia below), as an inflated
+    # shell (data sheet 1.2, assumption); its apparent mass grows with inflation (aero above)
+    inertia_kg_m2: [0.8, 1.5, 1.5]
+    deployed_inertia_kg_m2: [1920.0, 1200.0, 1200.0]
   subsonic_pack:
     mass_kg: 57.0              # assumption: DGB mass scaled by D0^2 (data sheet 1.1)
     cm_m: [-2.35, 0.0, 0.0]    # mortar on top of the lander, under the backshell
-    inertia_kg_m2: [3000.0, 1870.0, 1870.0]   # assumption (data sheet 1.2)
+    inertia_kg_m2: [1.2, 2.2, 2.2]   # packed, as the supersonic pack's (docs/edl-design-data.md 3)
+    deployed_inertia_kg_m2: [3000.0, 1870.0, 1870.0]   # assumption (data sheet 1.2)
 
 bodies:
   lander:
@@ -154,16 +161,18 @@ bodies:
     touchdown_height_m: 1.0    # assumption: cg height on its legs
     initial:
       entry:
-        # derived: the radius from which 5.65 km/s at -15.73 deg (paper) reaches the paper's entry
-        # radius of 3522.2 km 60 s later (two-body); the paper gives -12.13 deg at entry, this
-        # state gives -12.40 deg (see reports/nominal/README.md)
-        radius_m: 3605000.0
-        latitude_deg: 0.0      # assumption: equatorial approach heading east
+        # The paper's state 60 s before entry (5.65 km/s at -15.73 deg), read as planet-relative;
+        # the paper gives no frame, heading, latitude or radius. Fitted: the radius that enters
+        # (3522.2 km, paper) 60 s later and the heading that enters at the paper's -12.13 deg,
+        # planet-relative (cargo run --release --example fit_entry_state -- --write); read as
+        # inertial, no heading gives more than -12.40 deg (docs/edl-design-data.md 4)
+        radius_m: 3604213
+        latitude_deg: 0.0      # assumption: an equatorial approach
         longitude_deg: 0.0
         speed_mps: 5650.0      # paper
         flight_path_deg: -15.73   # paper
-        heading_deg: 90.0
-        velocity_frame: inertial  # assumption: the paper does not say; entry states are usually inertial
+        heading_deg: 32.71
+        velocity_frame: planet_relative   # the fit reads the paper this way (above)
       attitude: {alpha_deg: -16.0, bank_deg: 0.0}
     controller:
       # phase-plane, three axes independent (paper; Calhoun & Queen, AIAA 2002-4504). Settings are
@@ -174,11 +183,12 @@ bodies:
       rate_deadband_dps: [2.0, 2.0, 2.0]
       torque_nm: [1000.0, 1000.0, 1000.0]
       alpha_deg: -16.0         # trim angle (paper: about -15 deg; data sheet 1.3: -16 deg for L/D 0.24)
-      # assumption: a bank schedule standing in for the Apollo-derived terminal-point guidance
-      # (paper): lift up through the pull-out, 131 deg (lift partly down) to stop the vehicle
-      # skipping out, lift up again to flatten the final descent and raise the deploy point. The
-      # times were chosen so the Mach 2.2 deploy falls near the paper's 388 s after entry.
-      bank_schedule: {time_s: [0.0, 176.0, 191.0, 213.0, 228.0], bank_deg: [0.0, 0.0, 131.0, 131.0, 0.0]}
+      # The guidance's reference (below): lift up through the pull-out, 131 deg (lift partly
+      # down) to keep the vehicle from skipping out, then a final bank, the margin, that leaves
+      # the guidance lift both ways. Margin and overcontrol gain are chosen, and the 131 deg
+      # segment's length fitted so the nominal commands the mortar at the paper's 388 s after
+      # entry, by python3 scripts/reference_margin.py --write (reports/trades/guidance-reference)
+      bank_schedule: {time_s: [0.0, 176.0, 191.0, 223.4, 238.4, 292.7, 307.7], bank_deg: [0.0, 0.0, 131.0, 131.0, 60.0, 60.0, 0.0]}
     propulsion:
       # terminal descent: 8 throttled MR-80B engines, 3.6 kN each at most (data sheet 6)
       max_thrust_n: 28800.0
@@ -196,13 +206,13 @@ bodies:
     aero: supersonic_dgb
     # inflated projected radius 0.375 D0: MSL's 21.35 m canopy is "nearly 16 m" across (data
     # sheet 4.1); written with D0 by calibrate_nominal
-    bounding_radius_m: 6.19
+    bounding_radius_m: 6.28
     # recontact shape (docs/recontact.md): the packed bag until line stretch, then the canopy
     # growing to its inflated projected radius; assumption: a bag 0.7 m across in the mortar
     shape:
       kind: parachute
       packed_radius_m: 0.35
-      canopy_radius_m: 6.19
+      canopy_radius_m: 6.28
   backshell:
     parts: [backshell]
     aero: backshell
@@ -288,9 +298,13 @@ events:
     actions:
       - controller: {body: lander, enabled: false}
       - detach: {from: lander, body: balance_masses, push: {axis: [0.0, 0.0, -1.0], speed_mps: 1.0}}
-  supersonic_mortar_command:    # the flight computer sees Mach 2.2 (paper) and commands the mortar
+  # The flight computer commands the mortar on its navigated speed, as MSL did (Way et al. 2011;
+  # docs/edl-design-data.md 2): no sensor on board measures Mach. The threshold is the paper's
+  # Mach 2.2 as a speed: the nominal's navigated speed where its Mach is 2.2 (derived: written by
+  # cargo run --release --example calibrate_nominal -- --write)
+  supersonic_mortar_command:
     after: balance_mass_jettison
-    trigger: {quantity: mach, body: lander, below: 2.2}     # paper
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 513.6}
   supersonic_mortar:           # ... which fires after its delay (nominal 0, dispersed in campaigns)
     trigger: {quantity: time_since, event: supersonic_mortar_command, above: 0.0}
     actions:
@@ -301,7 +315,8 @@ events:
   supersonic_line_stretch:
     after: supersonic_mortar
     trigger: {quantity: line_extension_m, line: supersonic_riser, above: 0.0}
-    actions:
+    actions:                   # the bag is stripped off: the canopy on its lines, inflating
+      - deploy_inertia: supersonic_pack
       - start_inflation: supersonic_chute
   # Under an open chute the supersonic chute's axial mode on its riser (30 rad/s, damping ratio
   # ~0.2) holds any explicit method to its stability boundary, long after the snatch has damped
@@ -322,9 +337,12 @@ events:
     trigger: {quantity: time_since, event: supersonic_line_stretch, above: 3.0}
     actions:
       - set_integrator: {method: rk43, rtol: 3.0e-6, atol: 3.0e-5, max_step_s: 2.0}
+  # The paper's Mach 0.8 subsonic deploy, on the navigated speed as the supersonic one (derived,
+  # as above). It releases the backshell, which the supersonic chute pulls away; the subsonic
+  # mortar waits until it is clear (subsonic_mortar below)
   subsonic_deploy:
     after: supersonic_line_stretch
-    trigger: {quantity: mach, body: lander, below: 0.8}     # paper
+    trigger: {quantity: navigated_speed_mps, body: lander, below: 191.4}
     # assumption: a backup so the subsonic chute never leaves too late to slow the lander before
     # separation. Without it, in the 2000-run campaign, every lander that hit the ground faster
     # than 3 m/s (16 runs) had deployed below 1.8 km above ground (nominal: 2.7 km); 2 km leaves
@@ -335,16 +353,28 @@ events:
           from: lander
           body: backshell
           push: {axis: [-1.0, 0.0, 0.0], speed_mps: 0.5}     # assumption: guide-rail release (data sheet 3)
+  # The subsonic mortar fires along the axis the backshell left by, after a delay that lets it
+  # clear: the practice Apollo flew (drogue mortars 1.6 s after the apex cover left; docs/
+  # edl-design-data.md 1). The backshell, pulled by the supersonic chute at ~0.3 q m/s^2 from the
+  # lander, must be far enough ahead, and moving away faster than the 36.6 m/s pack, before the
+  # pack leaves (the working in docs/edl-design-data.md 1.3). The nominal delay is chosen by the
+  # trade study in reports/trades/subsonic-mortar-delay; dispersed in campaigns
+  subsonic_mortar:
+    after: subsonic_deploy
+    trigger: {quantity: time_since, event: subsonic_deploy, above: 1.0}
+    actions:
       - detach:
           from: lander
           body: subsonic_chute
           push: {axis: [-1.0, 0.0, 0.0], speed_mps: 36.576}  # assumption: same mortar as the supersonic chute
-      # the subsonic snatch and opening under Dormand-Prince again: the `integrator` below
+      # the subsonic snatch and opening under Dormand-Prince again: the `integrator` below (the
+      # backshell's departure before it flies on RK4(3), as the descent it leaves)
       - set_integrator: {method: dopri5, rtol: 1.0e-7, atol: 1.0e-6, max_step_s: 2.0}
   subsonic_line_stretch:
-    after: subsonic_deploy
+    after: subsonic_mortar
     trigger: {quantity: line_extension_m, line: subsonic_riser, above: 0.0}
-    actions:
+    actions:                   # the bag is stripped off: the canopy on its lines, inflating
+      - deploy_inertia: subsonic_pack
       - start_inflation: subsonic_chute
   subsonic_descent:            # as supersonic_descent, above
     after: subsonic_line_stretch
@@ -383,11 +413,9 @@ guidance:
   mode: guided                 # open_loop: fly the bank_schedule (the reference itself)
   reference_end: supersonic_mortar_command
   lod_onboard: 0.24            # L/D 0.24 at the -16 deg trim (data sheet 1.3; Mendeck & Craig 2011)
-  # assumption: K = 1, not Apollo's 4 (design note 1.3 and §8; MSL's value not found). This
-  # reference flies full lift up for most of the entry, so only down-lift corrections exist
-  # there, and a larger gain's early over-correction to "short" cannot be undone (with a
-  # reference that has lift both ways, K = 2 is best: design note §10)
-  overcontrol_gain: 1.0
+  # chosen with the reference's margin by the sweep named at the bank_schedule (Apollo used 4,
+  # design note 1.3; MSL's value not found)
+  overcontrol_gain: 3.0
   drag_start_mps2: 1.96        # range control from 0.2 Earth g (Zheng et al. 2015; design note 2.1)
   heading_alignment_mps: 1500.0  # assumption: MSL's 1100 m/s is unconfirmed (design note 2.5); 1500 leaves heading alignment time to null a crossrange error before the controller is switched off at Mach 3 (design note §8)
   prebank_deg: 0.0             # assumption: the reference's own bank at the start (design note 2.2)
@@ -434,28 +462,50 @@ observers:
   deploys: [supersonic_chute, subsonic_chute]
   # every body pair and every deployed body-line pair is watched (docs/recontact.md); a pair
   # counts as clear once its shapes are 0.5 m apart within 5 s of separating while moving apart
-  recontact: {arming_distance_m: 0.5, arming_time_s: 5.0}   # assumption: see docs/recontact.md
+  recontact:
+    arming_distance_m: 0.5     # assumption: see docs/recontact.md
+    arming_time_s: 5.0
   # the nominal entry point and heading (initial state above), fixed here so that a dispersed
   # entry state does not move the frame its touchdown is measured in
-  touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 90.0}
+  touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 32.71}
 
 report:                        # drawn by `canopy report`
   deploy_envelopes:
-    # MSL DGB qualified for deployment up to Mach 2.2 and 750 Pa (Sengupta et al.,
-    # docs/physics-reference.md#msl-dgb-design); no lower bounds are given there, so the box starts
-    # at zero
-    - {body: supersonic_chute, mach: [0.0, 2.2], dynamic_pressure_pa: [0.0, 750.0], label: "qualified: M <= 2.2, q <= 750 Pa"}
+    # assumption: the envelope this canopy would be qualified to. MSL's 21.5 m DGB was qualified
+    # up to Mach 2.2 and 750 Pa (Sengupta et al. 2008, docs/edl-design-data.md 2), above its
+    # ~Mach 2 nominal deploy; this scenario deploys its 16.75 m canopy at the paper's Mach 2.2 on
+    # a navigated-speed trigger, so its box sits the same ~0.2 above: Mach 2.4. q: the MSL
+    # canopy's design load (its 750 Pa) on this canopy's smaller area, 750 x (21.5 / 16.75)^2
+    # = 1240 Pa (derived: the opening load goes with q S0)
+    - {body: supersonic_chute, mach: [0.0, 2.4], dynamic_pressure_pa: [0.0, 1240.0], label: "assumed qualification: M <= 2.4, q <= 1240 Pa"}
   # assumption: the paper names no landing site; the target is the nominal run's lander touchdown
-  # (reports/nominal/run/summary.json), so the ellipse shows the dispersion about nominal
-  target: {latitude_deg: -0.62423, longitude_deg: 22.09444}
+  # (written by cargo run --release --example calibrate_nominal -- --write), so the ellipse and
+  # the miss are the dispersion about nominal
+  target: {latitude_deg: 19.67838, longitude_deg: 14.71959}
 
 requirements:                  # checked by `canopy run --check` / `canopy check`
-  # Mars 2020 DGB flight limit load, 222 kN (O'Farrell & Clark 2022,
-  # docs/physics-reference.md#mars-2020-dgb). The paper's "every line below 120 kN" is an
-  # observation of its nominal run, not a limit (reports/nominal/README.md).
-  - {column: "line.*.peak_n", max: 222000.0}
-  - {column: "recontact.lander.*.min_clearance_m", min: 0.0}       # no recontact with the lander
-  - {column: "touchdown.lander.speed_mps", percentile: 99, max: 3.0}   # the powered descent's touchdown limit (the propulsion above aims at 1.5 m/s)
+  # Loads. assumption: this canopy's riser is designed to the MSL DGB's design drag, 289 kN
+  # (docs/edl-design-data.md 6), on its smaller area: 289 x (16.75 / 21.5)^2 = 175 kN; each of
+  # the three bridle legs to half of it (a leg takes a third in steady flight, paper; half when
+  # the vehicle swings onto two legs). The subsonic chute hangs on the same riser and bridle
+  # design. The paper's "below 120 kN" is an observation of its nominal, not a limit.
+  # assumption: judged at the 99.87th percentile (the 3-sigma load a limit load is held against)
+  - {column: "line.*_riser.peak_n", percentile: 99.87, max: 175000.0}
+  - {column: "line.*_bridle_*.peak_n", percentile: 99.87, max: 87500.0}
+  # Recontact: every watched pair (docs/recontact.md), in every run. With no recontact in N
+  # runs the probability is below 3 / N at 95 % (0.15 % over the 2000-run campaign); a pair's
+  # probability bound can be required instead, e.g. {..., probability: 0.003, confidence: 0.95}
+  - {column: "recontact.*.min_clearance_m", min: 0.0}
+  # the deploy box above, in every run
+  - {column: "deploy.supersonic_chute.mach", max: 2.4}
+  - {column: "deploy.supersonic_chute.dynamic_pressure_pa", max: 1240.0}
+  # landing: the powered descent's touchdown limit (its propulsion aims at 1.5 m/s)
+  - {column: "touchdown.lander.speed_mps", percentile: 99, max: 3.0}
+  # The Smart Lander's goal of landing within 10 km of the target (Lockwood et al.,
+  # docs/edl-design-data.md 7) is not held here: this guidance design puts about 98 % of landers
+  # there, not 99 % (reports/trades/guidance-reference; the report's touchdown section gives the
+  # campaign's share). A project holding it would add
+  #   {column: "touchdown.lander.miss_m", percentile: 99, max: 10000.0}
 # Dormand-Prince, but for the descents under open chutes (RK4(3), events above). ROS34PW2 at
 # atol 1e-3 from the heatshield jettison on is 21 % faster, but it moves touchdown speeds by up
 # to 1.5 m/s (one run's backshell and supersonic chute fall into a flapping mode), and at

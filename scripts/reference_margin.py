@@ -14,12 +14,11 @@ partial bank leaves it lift both ways. For every margin and gain of the grid thi
   supersonic deploy altitude p1 / median, and bank reversals per run.
 
 It chooses the point with the most landers within 10 km among those whose deploy altitude p1 is
-at least 6 km (Mars 2020's deploy floor, docs/edl-design-data.md 2) and whose margin is within the
-guidance's heading-alignment bank limit (`guidance.heading_max_bank_deg`, 30 deg), and with
-`--write` writes its bank schedule and gain into the scenario. A margin still flown when heading
-alignment starts (1500 m/s here) is capped by it, so the guided nominal does not fly its own
-reference: check `sim::guidance::nominal_guided_run_reaches_the_reference_deploy_point` after
-writing.
+at least 6 km (Mars 2020's deploy floor, docs/edl-design-data.md 2), and with `--write` writes
+its bank schedule and gain into the scenario. The margin is held until the nominal reaches the
+guidance's heading-alignment speed and then rolled back to lift up: from there the guidance holds
+the lift up and steers the crossrange only (docs/entry-guidance-design.md), so a margin flown later
+would not be flown by the guided nominal.
 
 Usage (from the repository root, after `cargo build --release`):
 
@@ -48,23 +47,55 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIO = os.path.join(ROOT, "scenarios", "mars-smart-lander.yaml")
 DISPERSIONS = os.path.join(ROOT, "dispersions", "mars-smart-lander.yaml")
 MARS_MEAN_RADIUS_M = 3389.5e3  # docs/physics-reference.md#mars-constants
+MARS_SPIN_RADPS = 7.088218e-5  # docs/physics-reference.md#mars-constants
 
-MARGINS_DEG = [0.0, 30.0, 45.0, 60.0]
-GAINS = [1.0, 2.0]
+MARGINS_DEG = [0.0, 30.0, 60.0, 90.0]
+GAINS = [1.0, 2.0, 3.0]
 PULL_OUT_S = 176.0  # lift up until the pull-out, then a 15 s roll to 131 deg and back
 ROLL_S = 15.0
 PAPER_DEPLOY_AFTER_ENTRY_S = 388.0  # paper
 DEPLOY_FLOOR_M = 6000.0
-HEADING_MAX_BANK_DEG = 30.0  # the scenario's guidance.heading_max_bank_deg
 
 
-def schedule(segment_s, margin_deg):
-    times = [0.0, PULL_OUT_S, PULL_OUT_S + ROLL_S, PULL_OUT_S + ROLL_S + segment_s, PULL_OUT_S + 2 * ROLL_S + segment_s]
-    return times, [0.0, 0.0, 131.0, 131.0, margin_deg]
+def schedule(segment_s, margin_deg, back_s):
+    """Bank knots: lift up to the pull-out, a 15 s roll to 131 deg, the segment, a roll to the
+    margin, held until a roll back to lift up that ends at `back_s` (the nominal's heading
+    alignment: from there the guidance holds the lift up and steers the crossrange only, so a
+    margin flown later would not be flown by the guided nominal)."""
+    start = PULL_OUT_S + ROLL_S + segment_s
+    times = [0.0, PULL_OUT_S, PULL_OUT_S + ROLL_S, start, start + ROLL_S]
+    banks = [0.0, 0.0, 131.0, 131.0, margin_deg]
+    if margin_deg > 0.0:
+        hold = max(back_s - ROLL_S, start + ROLL_S + 0.1)
+        times += [hold, hold + ROLL_S]
+        banks += [margin_deg, 0.0]
+    return times, banks
+
+
+def heading_alignment_s(canopy, work, times, banks, gain):
+    """When the nominal's planet-relative speed falls to the guidance's heading-alignment speed."""
+    scenario, _ = variant_files(work, times, banks, gain)
+    ha = float(re.search(r"^  heading_alignment_mps: ([0-9.]+)", open(scenario).read(), flags=re.M).group(1))
+    out = os.path.join(work, "history")
+    shutil.rmtree(out, ignore_errors=True)
+    subprocess.run([canopy, "sim", scenario, "--out", out, "--history-rate", "10", "--quiet"],
+                   check=True, stderr=subprocess.DEVNULL)
+    h = pq.read_table(os.path.join(out, "history.parquet")).to_pydict()
+    r = np.array([h["lander.position_%s_m" % a] for a in "xyz"]).T
+    v = np.array([h["lander.velocity_%s_mps" % a] for a in "xyz"]).T
+    v_rel = v - np.cross([0.0, 0.0, MARS_SPIN_RADPS], r)
+    i = int(np.argmax(np.linalg.norm(v_rel, axis=1) < ha))
+    return h["time_s"][i]
+
+
+_SCENARIO_TEXT = []
 
 
 def variant_files(workdir, times, banks, gain):
-    text = open(SCENARIO).read()
+    # read once: every variant is made from the scenario as it was when the sweep started
+    if not _SCENARIO_TEXT:
+        _SCENARIO_TEXT.append(open(SCENARIO).read())
+    text = _SCENARIO_TEXT[0]
     schedule = "      bank_schedule: {time_s: [%s], bank_deg: [%s]}" % (
         ", ".join("%.1f" % t for t in times),
         ", ".join("%.1f" % b for b in banks),
@@ -100,14 +131,14 @@ def nominal(canopy, work, times, banks, gain):
     return s, ev["supersonic_mortar_command"] - ev["entry_interface"], scenario, dispersions
 
 
-def fit_segment(canopy, work, margin, gain):
+def fit_segment(canopy, work, margin, gain, back_s):
     """The 131 deg segment's length (s) whose nominal commands the mortar 388 s after entry: a
     longer lift-down segment flies a shorter entry."""
     lo, hi = 1.0, 150.0
     for _ in range(14):
         mid = 0.5 * (lo + hi)
         try:
-            _, after, _, _ = nominal(canopy, work, *schedule(mid, margin), gain)
+            _, after, _, _ = nominal(canopy, work, *schedule(mid, margin, back_s), gain)
         except subprocess.CalledProcessError:
             after = 0.0  # so much lift down that the vehicle lands before the mortar
         if after > PAPER_DEPLOY_AFTER_ENTRY_S:
@@ -119,8 +150,13 @@ def fit_segment(canopy, work, margin, gain):
 
 def measure(canopy, margin, gain, runs):
     with tempfile.TemporaryDirectory() as work:
-        segment = fit_segment(canopy, work, margin, gain)
-        times, banks = schedule(segment, margin)
+        # the segment and the heading-alignment time move each other: two rounds settle them
+        back = 300.0
+        for _ in range(2):
+            segment = fit_segment(canopy, work, margin, gain, back)
+            back = heading_alignment_s(canopy, work, *schedule(segment, margin, back), gain)
+        segment = fit_segment(canopy, work, margin, gain, back)
+        times, banks = schedule(segment, margin, back)
         s, after, scenario, dispersions = nominal(canopy, work, times, banks, gain)
         dep = s["deploys"]["supersonic_chute"]
         target = (s["touchdown"]["lander"]["latitude_deg"], s["touchdown"]["lander"]["longitude_deg"])
@@ -190,7 +226,7 @@ def main():
     print("| margin deg | K | 131 deg segment | nominal mortar command (after entry), deploy altitude, q | runs ok | miss p50 / p90 / p99 | within 10 km | deploy altitude p1 / median | hardest touchdown | reversals per run |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     points = [measure(a.canopy, m, k, a.runs) for m in MARGINS_DEG for k in GAINS]
-    ok = [p for p in points if p["alt_p1"] >= DEPLOY_FLOOR_M and p["margin"] <= HEADING_MAX_BANK_DEG] or points
+    ok = [p for p in points if p["alt_p1"] >= DEPLOY_FLOOR_M] or points
     best = max(ok, key=lambda p: (p["within"], -p["p99"]))
     print("chosen: margin %.0f deg, K %.0f (%.1f %% within 10 km, p99 %.1f km, deploy altitude p1 %.0f m)"
           % (best["margin"], best["gain"], 100 * best["within"], best["p99"], best["alt_p1"]))

@@ -49,14 +49,18 @@ fn deploys_near_the_papers_mach_and_times() {
     };
     let sup = d("supersonic_chute");
     let sub = d("subsonic_chute");
-    // Mach triggers are located to 1e-9 s, so the Mach at firing is the threshold
+    // the triggers are navigated speeds, written by calibrate_nominal to 0.1 m/s as the speeds
+    // at which the nominal flies Mach 2.2 and 0.8 (0.1 m/s is 4e-4 in Mach; the fit's nominal
+    // ends its reference on a Mach trigger, a step apart from the shipped one): within 5e-3
     assert!(
-        (sup.mach - 2.2).abs() < 1e-3,
+        (sup.mach - 2.2).abs() < 5e-3,
         "supersonic deploy Mach {}",
         sup.mach
     );
+    // the subsonic mortar fires 1 s after the backshell release at the Mach 0.8 speed, the
+    // lander still slowing (by ~0.01 in Mach): within 0.03
     assert!(
-        (sub.mach - 0.8).abs() < 1e-3,
+        (sub.mach - 0.8).abs() < 0.03,
         "subsonic deploy Mach {}",
         sub.mach
     );
@@ -66,10 +70,13 @@ fn deploys_near_the_papers_mach_and_times() {
         "supersonic deploy {} s after entry",
         sup.time_s - entry
     );
+    // the paper opens the subsonic chute as it releases the backshell; here the release is
+    // the subsonic_deploy event, the mortar 1 s later
+    let release = event(out, "subsonic_deploy");
     assert!(
-        (sub.time_s - entry - 409.0).abs() < 10.0,
-        "subsonic deploy {} s after entry",
-        sub.time_s - entry
+        (release - entry - 409.0).abs() < 10.0,
+        "subsonic deploy (backshell release) {} s after entry",
+        release - entry
     );
 }
 

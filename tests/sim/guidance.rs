@@ -131,6 +131,46 @@ pub(super) fn source() -> &'static canopy_config::ScenarioSource {
     })
 }
 
+/// The shipped scenario turned to an inertial entry heading due east on the equator (the
+/// radius that enters 60 s later) with a reference timed for it, as a source of its own (its
+/// nominal builds its own guidance table): the geometry in which the checks that use it are
+/// stated (north is crossrange, the planet's rotation along downrange). The shipped entry is
+/// the paper's state read as planet-relative with a fitted heading, and flies north-east.
+fn east_source() -> &'static canopy_config::ScenarioSource {
+    static SRC: OnceLock<(tempfile::TempDir, canopy_config::ScenarioSource)> = OnceLock::new();
+    &SRC.get_or_init(|| {
+        let mut doc = source().document.clone();
+        let e = &mut doc["bodies"]["lander"]["initial"]["entry"];
+        e["heading_deg"] = serde_yaml::Value::from(90.0);
+        e["radius_m"] = serde_yaml::Value::from(3_605_000.0);
+        e["velocity_frame"] = serde_yaml::Value::from("inertial");
+        doc["bodies"]["lander"]["controller"]["bank_schedule"] = serde_yaml::from_str(
+            "{time_s: [0.0, 176.0, 191.0, 213.0, 228.0], bank_deg: [0.0, 0.0, 131.0, 131.0, 0.0]}",
+        )
+        .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let data = dir.path().join("data");
+        std::fs::create_dir(&data).unwrap();
+        for f in std::fs::read_dir(repo("scenarios/data")).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, data.join(f.file_name().unwrap())).unwrap();
+        }
+        let file = dir.path().join("east.yaml");
+        std::fs::write(&file, serde_yaml::to_string(&doc).unwrap()).unwrap();
+        let src = canopy_config::load_source(&file).unwrap();
+        (dir, src)
+    })
+    .1
+}
+
+/// [`variant`] of the eastward entry ([`east_source`]).
+fn east_variant(edit: impl Fn(&mut serde_yaml::Value)) -> Scenario {
+    let src = east_source();
+    let mut doc = src.document.clone();
+    edit(&mut doc);
+    src.build(&doc).unwrap().scenario
+}
+
 /// The MSL scenario with YAML edits (the nominal's reference table is kept).
 pub(super) fn variant(edit: impl Fn(&mut serde_yaml::Value)) -> Scenario {
     let src = source();
@@ -208,7 +248,7 @@ fn influence_coefficients_predict_the_miss_of_perturbed_canopy_runs() {
         ),
     ];
     for (name, _, edit) in cases.iter() {
-        let sc = variant(|d| {
+        let sc = east_variant(|d| {
             k0(d);
             edit(d);
         });
@@ -336,12 +376,13 @@ fn deploy_on_a_navigated_speed_or_a_range_trigger() {
 
 #[test]
 fn a_navigated_position_error_moves_the_deploy_point_by_that_error() {
-    // the guidance steers its navigated position onto the target, so the truth deploys offset
+    // (on the eastward entry, `east_source`) the guidance steers its navigated position onto
+    // the target, so the truth deploys offset
     // by minus the navigation error: navigation 1 km north of the truth (inertial z is north
     // at the equatorial start) leaves the truth 1 km south, the target 1 km to its left
     // (positive crossrange). Tolerance 30 %: heading alignment ends at Mach 3, and the error's
     // horizontal part rotates slightly with the planet.
-    let sc = variant(|d| {
+    let sc = east_variant(|d| {
         d["guidance"]["navigation"]["position_error_m"] =
             serde_yaml::from_str("[0.0, 0.0, 1000.0]").unwrap();
     });

@@ -8,7 +8,10 @@
 //! - a point drifting away from another at 5 m/s and snatched back past it at 65 m/s by a line
 //!   to a heavy body: its pass 1 m off is caught (a sleep timed from the 5 m/s it was opening
 //!   at would miss it);
-//! - every body pair and every deployed body-line pair is watched without being listed.
+//! - every body pair and every deployed body-line pair is watched without being listed;
+//! - a sphere dropped from 30 m onto another that landed 1 s earlier: once the first has
+//!   landed the pair is over if neither is the vehicle (the first body), and counts (minus
+//!   the two radii, cores touching) if the one below is the vehicle.
 
 use super::common::*;
 use canopy_sim::*;
@@ -263,4 +266,45 @@ fn a_pass_after_a_snatch_is_not_slept_through() {
         "{} m/s",
         c.relative_speed_mps
     );
+}
+
+/// Two spheres of 1 m dropped onto the same spot on a flat planet: `low` from 2 m, `high` from
+/// 30 m (falling 0.05 s apart would keep them 28 m apart in the air), with a third far-off
+/// body first or not. Returns the low / high pair's clearance.
+fn drop_onto(vehicle_first: bool) -> f64 {
+    let mut p = canopy_sim::planet::Planet::flat(3.71);
+    p.ground_altitude_m = 0.0;
+    let mut sc = Scenario::new("drop", p, vacuum());
+    sc.limits.final_time_s = 10.0;
+    let far = ("far", [5000.0, 0.0, 1000.0]);
+    let low = ("low", [0.0, 0.0, 2.0]);
+    let high = ("high", [0.0, 0.0, 30.0]);
+    let order = if vehicle_first {
+        [low, high, far]
+    } else {
+        [far, low, high]
+    };
+    for (name, r) in order {
+        let pt = sc.add_part(part(name, 10.0, Vec3::zeros(), [1.0, 1.0, 1.0]));
+        let mut b = body(name, vec![pt], Dof::Three, Some(state(r, [0.0; 3], [0.0; 3])));
+        b.shape = point_sphere(1.0);
+        sc.add_body(b);
+    }
+    let out = Simulation::new(sc).unwrap().run().unwrap();
+    out.clearances
+        .iter()
+        .find(|c| (c.a == "low" && c.b == "high") || (c.a == "high" && c.b == "low"))
+        .unwrap()
+        .min_clearance_m
+}
+
+#[test]
+fn hardware_falling_on_landed_hardware_counts_only_on_the_vehicle() {
+    // the vehicle (first body) below: the falling sphere comes to rest on its spot, cores
+    // together, so the clearance is minus both radii
+    let on_vehicle = drop_onto(true);
+    assert!((on_vehicle + 2.0).abs() < 1e-6, "{on_vehicle}");
+    // two discarded bodies: the pair ends when the lower one lands, 26 m apart or more
+    let debris = drop_onto(false);
+    assert!(debris.is_nan() || debris > 25.0, "{debris}");
 }

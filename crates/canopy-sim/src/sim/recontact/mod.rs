@@ -5,7 +5,8 @@
 //! different bodies) not attached to it (directly, or through a node whose other lines are),
 //! unless the scenario silences the pair (`observers.recontact`). A pair starts when both
 //! members exist (the separation instant) and ends when both have landed, or one has and a line
-//! joins them (a canopy settling over the body it lowered).
+//! joins them (a canopy settling over the body it lowered), or one has and neither is the
+//! vehicle, the first body (hardware falling on discarded hardware on the ground).
 //!
 //! The rule, with no free pass. While the shapes are closer than the arming distance the pair
 //! is separating; it separates cleanly only while the distance between the shapes' cores grows
@@ -166,14 +167,17 @@ pub(crate) fn watched_pairs(scenario: &Scenario) -> Vec<PairWatch> {
 }
 
 /// Whether a pair is over: both members landed, or one landed with a line joining them (a
-/// canopy settling over the body it lowered is not a recontact).
+/// canopy settling over the body it lowered is not a recontact), or one landed and neither is
+/// the vehicle, the first body (discarded hardware coming down on discarded hardware lying on
+/// the ground is not a recontact of the flight; anything coming down on the landed vehicle is).
 fn pair_over(scenario: &Scenario, discrete: &DiscreteState, pair: &PairWatch) -> bool {
     let landed = |b: usize| discrete.bodies[b].landed.is_some();
     match pair.other {
         Other::Body(o) => {
+            let one_landed = landed(pair.body) || landed(o);
             (landed(pair.body) && landed(o))
-                || ((landed(pair.body) || landed(o))
-                    && joined_by_line(scenario, discrete, pair.body, o))
+                || (one_landed && joined_by_line(scenario, discrete, pair.body, o))
+                || (one_landed && pair.body != 0 && o != 0)
         }
         Other::Line(_) => false,
     }
