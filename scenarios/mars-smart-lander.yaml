@@ -465,6 +465,14 @@ observers:
   recontact:
     arming_distance_m: 0.5     # assumption: see docs/recontact.md
     arming_time_s: 5.0
+    # The balance masses land about 50 s after their jettison, before the backshell, the
+    # subsonic chute and the heatshield leave the lander (60-70 s after it), 4-6 km from them:
+    # a pair of discarded bodies one of which has landed is over (docs/recontact.md), so these
+    # pairs would report no value in every run
+    ignore:
+      - [balance_masses, backshell]
+      - [balance_masses, subsonic_chute]
+      - [balance_masses, heatshield]
   # the nominal entry point and heading (initial state above), fixed here so that a dispersed
   # entry state does not move the frame its touchdown is measured in
   touchdown_reference: {latitude_deg: 0.0, longitude_deg: 0.0, azimuth_deg: 32.71}
