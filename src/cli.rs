@@ -38,6 +38,11 @@ pub(crate) struct CampaignArgs {
     /// Runs per part file: the unit of resume (a kill loses at most the batches in flight).
     #[arg(long, default_value_t = 100)]
     batch_size: u64,
+    /// Override a scenario value before the dispersions, PATH=VALUE (repeatable): PATH as a
+    /// dispersion path (`events.mortar_fire.trigger.above`, `...bank_deg[2]`), or
+    /// `dispersions.PATH` into the dispersion file; VALUE a YAML scalar or flow value.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = crate::inputs::parse_override)]
+    overrides: Vec<canopy_dispersion::Override>,
 }
 
 #[derive(Subcommand)]
@@ -191,6 +196,7 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
                 quiet,
                 shard,
                 max_run_wall_s,
+                overrides: c.overrides,
             },
         ),
         Command::Merge { dir } => commands::merge::merge(&dir),
@@ -210,6 +216,7 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
             cpus_per_task,
             out,
             max_run_wall_s,
+            overrides: c.overrides,
         }),
         Command::Check { dir } => commands::check::check(&dir),
         Command::Report {

@@ -20,6 +20,8 @@ pub struct RunArgs {
     pub quiet: bool,
     pub shard: Option<(u64, u64)>,
     pub max_run_wall_s: Option<f64>,
+    /// `--set PATH=VALUE`, in the order given.
+    pub overrides: Vec<canopy_dispersion::Override>,
 }
 
 /// Parses `I/N`.
@@ -140,6 +142,48 @@ pub fn load_inputs(
     }
     let scenario_path = a.scenario.clone().unwrap_or_else(|| disp.scenario.clone());
     let source = canopy_config::load_source(&scenario_path).map_err(input)?;
+    let (source, disp) =
+        canopy_dispersion::apply_overrides(source, Some(disp), &a.overrides).map_err(input)?;
+    let disp = disp.expect("given a dispersion file, overriding keeps one");
     disp.check_against(&source.document).map_err(input)?;
     Ok((disp, source))
+}
+
+/// Parses `--set PATH=VALUE` (clap's value parser).
+pub fn parse_override(s: &str) -> Result<canopy_dispersion::Override, String> {
+    canopy_dispersion::Override::parse(s)
+}
+
+/// Overrides as a campaign recorded them (`PATH=VALUE` texts), parsed again.
+pub fn recorded_overrides(records: &[String]) -> Result<Vec<canopy_dispersion::Override>, Failure> {
+    records
+        .iter()
+        .map(|r| canopy_dispersion::Override::parse(r))
+        .collect::<Result<_, _>>()
+        .map_err(|e| input(anyhow!("a recorded override: {e}")))
+}
+
+/// The overrides a part file's provenance records (`canopy.overrides`, a JSON list), parsed.
+pub fn overrides_of_metadata(value: Option<&str>) -> Result<Vec<canopy_dispersion::Override>, Failure> {
+    let Some(v) = value else {
+        return Ok(Vec::new());
+    };
+    let list: Vec<String> = serde_json::from_str(v)
+        .map_err(|e| input(anyhow!("the recorded overrides `{v}` are not a JSON list: {e}")))?;
+    recorded_overrides(&list)
+}
+
+/// A scenario file with overrides applied: what a campaign with these overrides flew.
+pub fn load_overridden(
+    file: &Path,
+    overrides: &[canopy_dispersion::Override],
+) -> Result<canopy_config::LoadedScenario, canopy_config::ConfigError> {
+    let source = canopy_config::load_source(file)?;
+    let on_scenario: Vec<_> = overrides
+        .iter()
+        .filter(|o| !o.targets_dispersions())
+        .cloned()
+        .collect();
+    let (source, _) = canopy_dispersion::apply_overrides(source, None, &on_scenario)?;
+    Ok(source.base().clone())
 }

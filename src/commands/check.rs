@@ -16,7 +16,8 @@ pub(crate) fn manifest(dir: &Path) -> Result<Manifest, Failure> {
 pub fn check(dir: &Path) -> Result<(), Failure> {
     let m = manifest(dir)?;
     let scenario = PathBuf::from(&m.scenario_file);
-    let loaded = canopy_config::load_scenario(&scenario).map_err(input)?;
+    let overrides = crate::inputs::recorded_overrides(&m.overrides)?;
+    let loaded = crate::inputs::load_overridden(&scenario, &overrides).map_err(input)?;
     let reqs = match &loaded.requirements {
         Some(v) => req::parse(v).map_err(|e| input(anyhow!("{}: {e}", scenario.display())))?,
         None => Vec::new(),

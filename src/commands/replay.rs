@@ -36,6 +36,10 @@ pub fn replay(
         Some(d) => Some(canopy_dispersion::load_dispersions(Path::new(d)).map_err(input)?),
         None => None,
     };
+    // the campaign's overrides, applied as it applied them
+    let overrides = crate::inputs::recorded_overrides(&m.overrides)?;
+    let (source, disp) =
+        canopy_dispersion::apply_overrides(source, disp, &overrides).map_err(input)?;
     // replaying against edited inputs (the scenario, a table it loads, the dispersions) would
     // silently give another run
     let mut changed = Vec::new();
@@ -63,6 +67,7 @@ pub fn replay(
         )));
     }
     let mut campaign = Campaign::new(&source, disp.as_ref(), crate::build_identity::build());
+    campaign.set_overrides(&overrides);
     // the campaign's wall-clock limit, if any, so that a run that hit it fails again here
     campaign
         .set_max_run_wall_s(m.max_run_wall_s)
@@ -114,10 +119,16 @@ pub fn replay(
     loaded.scenario = scenario.map_err(|e| input(anyhow!(e)))?;
     let out = out.unwrap_or_else(|| dir.join(format!("replay-{run}")));
     let tmp = temp_sibling(&out);
-    let extra = vec![
+    let mut extra = vec![
         ("campaign_seed".to_string(), seed.to_string()),
         ("campaign_run".to_string(), run.to_string()),
     ];
+    if !m.overrides.is_empty() {
+        extra.push((
+            "campaign_overrides".to_string(),
+            serde_json::to_string(&m.overrides).unwrap_or_default(),
+        ));
+    }
     write_outputs(&tmp, &loaded, &result, wall, &extra).map_err(output)?;
     replace_dir(&tmp, &out).map_err(output)?;
     if !quiet {

@@ -60,10 +60,13 @@ pub fn report(
         notes.push(format!("{} has no manifest.json (shards not merged yet?): the replay commands work after `{} merge {}`", dir.display(), crate::shell::command_name(), dir.display()));
     }
     let recorded = table.meta("canopy.scenario_file").map(PathBuf::from);
+    // requirements, envelopes and target of the scenario as the campaign's overrides left it
+    let overrides =
+        crate::inputs::overrides_of_metadata(table.meta(canopy_summary::provenance::key::OVERRIDES))?;
     let (requirements, settings) = match (&scenario, &recorded) {
         // a scenario named on the command line must load
         (Some(file), _) => {
-            let loaded = canopy_config::load_scenario(file).map_err(input)?;
+            let loaded = crate::inputs::load_overridden(file, &overrides).map_err(input)?;
             if table.meta("canopy.scenario_sha256")
                 != Some(canopy_summary::sha256_hex(&loaded.text).as_str())
             {
@@ -71,7 +74,7 @@ pub fn report(
             }
             scenario_context(file, &loaded)?
         }
-        (None, Some(file)) => match canopy_config::load_scenario(file) {
+        (None, Some(file)) => match crate::inputs::load_overridden(file, &overrides) {
             Ok(loaded)
                 if table.meta("canopy.scenario_sha256")
                     == Some(canopy_summary::sha256_hex(&loaded.text).as_str()) =>

@@ -23,6 +23,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     }
     // an existing directory with the same campaign is resumed; another campaign is refused
     let mut campaign = Campaign::new(&source, Some(&disp), crate::build_identity::build());
+    campaign.set_overrides(&a.overrides);
     campaign
         .set_max_run_wall_s(a.max_run_wall_s)
         .map_err(|e| input(anyhow!(e)))?;

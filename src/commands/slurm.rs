@@ -22,6 +22,20 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
     if let Some(note) = note {
         eprintln!("{note}");
     }
+    // refused here, as `run` would refuse it on every shard
+    let scenario_file = a.scenario.clone().unwrap_or_else(|| disp.scenario.clone());
+    let source = canopy_config::load_source(&scenario_file).map_err(input)?;
+    let (source, checked) =
+        canopy_dispersion::apply_overrides(source, Some(disp.clone()), &a.overrides).map_err(input)?;
+    if let Some(d) = &checked {
+        d.check_against(&source.document).map_err(input)?;
+    }
+    let set: String = a
+        .overrides
+        .iter()
+        .map(|o| shell_word(&o.to_string()))
+        .map(|w| format!(" --set {w}"))
+        .collect();
     let exe = std::env::current_exe().map_err(|e| input(anyhow!(e)))?;
     let cwd = std::env::current_dir().map_err(|e| input(anyhow!(e)))?;
     let abs = |p: &Path| {
@@ -49,7 +63,7 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
         .with_context(|| format!("creating {}", a.out.display()))
         .map_err(output)?;
     let array = format!(
-        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n# submit.sh submits it from the campaign directory, where the logs then go\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\"{wall} --quiet\n",
+        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n# submit.sh submits it from the campaign directory, where the logs then go\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\"{wall}{set} --quiet\n",
         last = a.shards - 1,
         cpus = a.cpus_per_task,
         runs = a.runs,
@@ -97,4 +111,5 @@ pub struct SlurmArgs {
     pub cpus_per_task: usize,
     pub out: PathBuf,
     pub max_run_wall_s: Option<f64>,
+    pub overrides: Vec<canopy_dispersion::Override>,
 }

@@ -88,6 +88,7 @@ fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
         canopy_summary::condition::parse(failure).map_err(|e| input(anyhow!("--failure: {e}")))?;
     let (disp, source) = load_inputs(&a)?;
     let mut campaign = Campaign::new(&source, Some(&disp), crate::build_identity::build());
+    campaign.set_overrides(&a.overrides);
     campaign
         .set_max_run_wall_s(a.max_run_wall_s)
         .map_err(|e| input(anyhow!(e)))?;

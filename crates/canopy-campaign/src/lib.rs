@@ -114,6 +114,7 @@ pub struct Campaign<'a> {
     columns: Vec<ColumnSpec>,
     panic_at: Option<u64>,
     max_run_wall_s: Option<f64>,
+    overrides: Vec<String>,
     output: output::Output,
     build: Build,
 }
@@ -150,6 +151,7 @@ impl<'a> Campaign<'a> {
             columns,
             panic_at: None,
             max_run_wall_s: None,
+            overrides: Vec::new(),
             output: output::Output::default(),
             build,
         }
@@ -180,6 +182,13 @@ impl<'a> Campaign<'a> {
         }
         self.max_run_wall_s = limit_s;
         Ok(())
+    }
+
+    /// Records the overrides the scenario and the dispersion file were given
+    /// ([`canopy_dispersion::apply_overrides`], which the caller applies to both before
+    /// [`Campaign::new`]) in every part file and the manifest: part of the campaign's identity.
+    pub fn set_overrides(&mut self, overrides: &[canopy_dispersion::Override]) {
+        self.overrides = canopy_dispersion::overrides::records(overrides);
     }
 
     /// The summary columns, in file order.

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The manifest layout this build writes and reads.
-pub const MANIFEST_VERSION: u32 = 2;
+pub const MANIFEST_VERSION: u32 = 3;
 
 /// How a campaign's runs were drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -152,6 +152,10 @@ pub struct Manifest {
     pub dispersions_sha256: Option<String>,
     /// The dispersed inputs, in column order.
     pub dispersed_inputs: Vec<DispersedInput>,
+    /// Overrides applied to the scenario and the dispersion file before any draw
+    /// (`--set PATH=VALUE`, the value in JSON), in the order applied.
+    #[serde(default)]
+    pub overrides: Vec<String>,
     /// The build that computed the rows.
     pub build: Build,
     /// The shard this manifest describes, if it is a shard's.

@@ -32,6 +32,10 @@ impl Campaign<'_> {
             m.push((key::DISPERSIONS_FILE.into(), d.file.display().to_string()));
             m.push((key::DISPERSIONS_SHA256.into(), sha256_hex(&d.text)));
         }
+        if !self.overrides.is_empty() {
+            let list = serde_json::to_string(&self.overrides).unwrap_or_default();
+            m.push((key::OVERRIDES.into(), list));
+        }
         if let Some(w) = self.max_run_wall_s {
             // part of the identity: shards run under different limits are different campaigns
             m.push((key::MAX_RUN_WALL_S.into(), w.to_string()));
@@ -65,6 +69,7 @@ impl Campaign<'_> {
             dispersions_file: self.dispersions.map(|d| d.file.display().to_string()),
             dispersions_sha256: self.dispersions.map(|d| sha256_hex(&d.text)),
             dispersed_inputs: self.dispersed_inputs(),
+            overrides: self.overrides.clone(),
             build: self.build.clone(),
             shard: settings
                 .shard

@@ -75,6 +75,7 @@
 
 mod dist;
 mod normal_space;
+pub mod overrides;
 mod parse;
 mod path;
 mod raw;
@@ -83,6 +84,7 @@ use canopy_config::ConfigError;
 use canopy_config::index::PathIndex;
 use dist::Dist;
 use normal_space::NormalMap;
+pub use overrides::{Override, apply_overrides};
 use parse::parse_dispersions;
 use path::DocPath;
 use rand::SeedableRng;

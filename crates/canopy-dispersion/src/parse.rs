@@ -13,6 +13,16 @@ use std::path::{Path, PathBuf};
 /// Parses and validates dispersion text (everything but the scenario paths); `file` names it in
 /// errors and anchors the relative scenario path.
 pub(crate) fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFile, ConfigError> {
+    parse_dispersions_document(text, file, None)
+}
+
+/// [`parse_dispersions`] of `document` (the file's document with overrides applied) when
+/// given, else of `text`; errors are located in `text`, the file as written.
+pub(crate) fn parse_dispersions_document(
+    text: &str,
+    file: &Path,
+    document: Option<serde_yaml::Value>,
+) -> Result<DispersionFile, ConfigError> {
     let index = PathIndex::build(text).map_err(|e| canopy_config::syntax_error(file, e))?;
     let mut d = DispersionFile {
         file: file.to_path_buf(),
@@ -27,8 +37,11 @@ pub(crate) fn parse_dispersions(text: &str, file: &Path) -> Result<DispersionFil
             "the file is empty; a dispersion file needs `scenario` and `parameters`",
         ));
     }
-    let raw: RawFile = serde_yaml::from_str(text)
-        .map_err(|e| canopy_config::yaml_error_indexed(file, e, &d.index))?;
+    let raw: RawFile = match document {
+        Some(doc) => serde_yaml::from_value(doc),
+        None => serde_yaml::from_str(text),
+    }
+    .map_err(|e| canopy_config::yaml_error_indexed(file, e, &d.index))?;
     let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
     if raw.scenario.trim().is_empty() {
         return Err(d.err("scenario", "must name the scenario file"));

@@ -138,6 +138,17 @@ impl DocPath {
         }
     }
 
+    /// The value at the path (None: a missing final mapping key), or why it cannot be reached.
+    pub fn get<'a>(&self, doc: &'a Value) -> Result<Option<&'a Value>, String> {
+        let parent = self.parent(doc)?;
+        let last = self.segs.last().expect("a parsed path has a segment");
+        match step(parent, last) {
+            Some(v) => Ok(Some(v)),
+            None if matches!((last, parent), (Seg::Key(_), Value::Mapping(_))) => Ok(None),
+            None => Err(self.missing(self.segs.len() - 1, parent)),
+        }
+    }
+
     /// Checks that `apply` of a number (`profile` false) or of an altitude profile mapping
     /// (`profile` true) can be made at this path of `doc`.
     pub fn check(&self, doc: &Value, apply: Apply, profile: bool) -> Result<(), String> {
@@ -221,6 +232,12 @@ impl DocPath {
         Ok(())
     }
 
+    /// Replaces the value at the path with `value` (a missing final mapping key is created).
+    pub fn set_value(&self, doc: &mut Value, value: Value) -> Result<(), String> {
+        *self.slot_mut(doc)? = value;
+        Ok(())
+    }
+
     /// Writes `{altitude_m: [...], factor: [...]}` at the path.
     pub fn apply_profile(
         &self,
@@ -276,7 +293,7 @@ fn classify(v: &Value) -> Found {
     }
 }
 
-fn describe(v: &Value) -> &'static str {
+pub(crate) fn describe(v: &Value) -> &'static str {
     match v {
         Value::Null => "null",
         Value::Bool(_) => "a boolean",

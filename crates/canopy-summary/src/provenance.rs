@@ -43,6 +43,10 @@ pub mod key {
     pub const DISPERSIONS_FILE: &str = "canopy.dispersions_file";
     /// SHA-256 of the dispersion file's text.
     pub const DISPERSIONS_SHA256: &str = "canopy.dispersions_sha256";
+    /// Command-line overrides (`--set PATH=VALUE`) applied to the scenario and the dispersion
+    /// file before any draw, as a JSON list of `PATH=VALUE` texts in the order applied; absent
+    /// when there are none.
+    pub const OVERRIDES: &str = "canopy.overrides";
     /// Wall-clock limit per run, s, when set.
     pub const MAX_RUN_WALL_S: &str = "canopy.max_run_wall_s";
     /// First run a part file covers.
@@ -57,8 +61,9 @@ pub mod key {
 
 /// Keys that identify a campaign: part files differing in any of them belong to different
 /// campaigns, and are never merged or read as one.
-pub const IDENTITY_KEYS: [&str; 10] = [
+pub const IDENTITY_KEYS: [&str; 11] = [
     key::METHOD,
+    key::OVERRIDES,
     key::SUBSET,
     key::SEED,
     key::RUNS,

@@ -251,6 +251,45 @@ impl ScenarioSource {
         &self.base
     }
 
+    /// The same scenario file with its document replaced by `document` (the file's document
+    /// with command-line overrides applied): the nominal, its guidance reference and the tables
+    /// it reads are rebuilt from it, and every dispersed variant is built from it. The file, its
+    /// text and its hash stay those of the file; errors are located in the file at the field.
+    pub fn overridden(&self, document: serde_yaml::Value) -> ConfigResult<Self> {
+        let csv = CsvCache::default();
+        let ctx = Ctx {
+            file: &self.file,
+            dir: self.file.parent().map(Path::to_path_buf).unwrap_or_default(),
+            index: &self.index,
+            csv: &csv,
+        };
+        let raw: RawScenario =
+            serde_yaml::from_value(document.clone()).map_err(|e| ctx.err("", e.to_string()))?;
+        let mut base = finish(&ctx, &raw, &self.file, &self.text, &self.text_sha256)?;
+        let reference = match &base.scenario.guidance {
+            Some(_) => Some(std::sync::Arc::new(build_reference(&base.scenario).map_err(
+                |e| ctx.err("guidance", format!("building the reference from the nominal run: {e}")),
+            )?)),
+            None => None,
+        };
+        attach(&mut base.scenario, &reference);
+        Ok(ScenarioSource {
+            reference,
+            file: self.file.clone(),
+            text: self.text.clone(),
+            document,
+            text_sha256: self.text_sha256.clone(),
+            index: self.index.clone(),
+            csv,
+            base,
+        })
+    }
+
+    /// Line and column of `path` in the file, or of its longest prefix that is in it.
+    pub fn locate(&self, path: &str) -> Option<(usize, usize)> {
+        self.index.locate(path)
+    }
+
     /// Builds and validates the scenario from a modified copy of [`Self::document`]; errors name
     /// the field and where it sits in the original file.
     pub fn build(&self, document: &serde_yaml::Value) -> ConfigResult<LoadedScenario> {
