@@ -96,6 +96,15 @@ pub(crate) enum Command {
         #[command(flatten)]
         method: crate::commands::subset::MethodArgs,
     },
+    /// A trade study: one campaign per value of --param (or per point of two --params' grid),
+    /// all with the same seed, then the trade report in OUT/trade (exit 4 if a point fails a
+    /// requirement).
+    Sweep {
+        #[command(flatten)]
+        campaign: CampaignArgs,
+        #[command(flatten)]
+        sweep: crate::commands::sweep::SweepOptions,
+    },
     /// Check that the part files of a (sharded) campaign cover every run exactly once, and write
     /// its manifest.
     Merge {
@@ -199,6 +208,24 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
                 overrides: c.overrides,
             },
         ),
+        Command::Sweep { campaign: c, sweep } => {
+            let base = sweep.base(RunArgs {
+                scenario: c.scenario,
+                dispersions: c.dispersions,
+                runs: c.runs,
+                seed: c.seed,
+                threads: None,
+                out: PathBuf::new(),
+                batch_size: c.batch_size,
+                force: sweep.force,
+                check: false,
+                quiet: false,
+                shard: None,
+                max_run_wall_s: None,
+                overrides: c.overrides,
+            });
+            commands::sweep::sweep(base, &sweep.params)
+        }
         Command::Merge { dir } => commands::merge::merge(&dir),
         Command::Slurm {
             campaign: c,

@@ -7,6 +7,7 @@ use anyhow::anyhow;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `canopy run`.
+#[derive(Clone)]
 pub struct RunArgs {
     pub scenario: Option<PathBuf>,
     pub dispersions: Option<PathBuf>,

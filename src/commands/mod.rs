@@ -8,3 +8,4 @@ pub mod run;
 pub mod sim;
 pub mod slurm;
 pub mod subset;
+pub mod sweep;

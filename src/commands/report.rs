@@ -13,6 +13,9 @@ pub fn report(
     scenario: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
+    if super::sweep::is_sweep(dir) {
+        return super::sweep::report(dir, out, quiet);
+    }
     let out = out.unwrap_or_else(|| dir.join("report"));
     guard_output(dir, &out)?;
     // each kept column is copied once into a scratch file beside the output and the analyses

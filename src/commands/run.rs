@@ -16,13 +16,33 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         )));
     }
     let (disp, source) = load_inputs(&a)?;
+    let mut rep = Reporter::new(a.quiet, std::io::stderr().is_terminal());
+    let manifest = execute(&a, &disp, &source, &mut |p| rep.report(p))?;
+    if !a.quiet {
+        tell(&a, &manifest);
+    }
+    if a.check && a.shard.is_none() {
+        super::check::check(&a.out)
+    } else {
+        Ok(())
+    }
+}
+
+/// Runs (or resumes) the campaign `a` describes on inputs already loaded and overridden;
+/// `progress` is told after each batch.
+pub(crate) fn execute(
+    a: &RunArgs,
+    disp: &canopy_dispersion::DispersionFile,
+    source: &canopy_config::ScenarioSource,
+    progress: &mut dyn FnMut(canopy_campaign::Progress),
+) -> Result<canopy_campaign::Manifest, Failure> {
     if a.force && a.out.exists() {
         std::fs::remove_dir_all(&a.out)
             .with_context(|| format!("removing {}", a.out.display()))
             .map_err(output)?;
     }
     // an existing directory with the same campaign is resumed; another campaign is refused
-    let mut campaign = Campaign::new(&source, Some(&disp), crate::build_identity::build());
+    let mut campaign = Campaign::new(source, Some(disp), crate::build_identity::build());
     campaign.set_overrides(&a.overrides);
     campaign
         .set_max_run_wall_s(a.max_run_wall_s)
@@ -34,15 +54,18 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
         threads: a.threads,
         shard: a.shard,
     };
-    let mut rep = Reporter::new(a.quiet, std::io::stderr().is_terminal());
-    let manifest = campaign.run(&settings, &a.out, &mut |p| rep.report(p)).map_err(|e| match e {
+    campaign.run(&settings, &a.out, progress).map_err(|e| match e {
         canopy_campaign::CampaignError::Settings(m) => input(anyhow!(m)),
         other => output(anyhow!(
             "campaign stopped, output not writable: {other}; the part files already in {} are complete, and the same command resumes from them",
             a.out.display()
         )),
-    })?;
-    if !a.quiet {
+    })
+}
+
+/// What a finished `canopy run` says.
+fn tell(a: &RunArgs, manifest: &canopy_campaign::Manifest) {
+    {
         let resumed = manifest.resumed_batches;
         let parts = manifest.parts.len() as u64;
         let done = manifest.counts.ok + manifest.counts.failed;
@@ -75,10 +98,5 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
                 shell_word(&a.out.display().to_string())
             );
         }
-    }
-    if a.check && a.shard.is_none() {
-        super::check::check(&a.out)
-    } else {
-        Ok(())
     }
 }

@@ -12,6 +12,7 @@ mod figures;
 pub mod model;
 mod render;
 mod source;
+pub mod trade;
 
 pub use model::Report;
 pub use source::Source;
