@@ -208,6 +208,22 @@ pub fn apply_overrides(
         }
         (Some(d), Some(_)) => Some(override_dispersions(&d, &on_disp)?),
     };
+    // an absolute dispersion replaces the value in every run: the override would never fly
+    if let Some(d) = &dispersions {
+        let sources = d.input_sources();
+        for o in &on_scenario {
+            if let Some((p, _)) = sources.iter().find(|(p, apply)| *apply == "absolute" && *p == o.doc_path.text) {
+                return Err(scenario_error(
+                    &source,
+                    o,
+                    format!(
+                        "`{p}` is dispersed with `apply: absolute` by {}, which replaces the overridden value in every run; override its distribution instead (dispersions.parameters[i].distribution...)",
+                        d.file.display()
+                    ),
+                ));
+            }
+        }
+    }
     Ok((source, dispersions))
 }
 

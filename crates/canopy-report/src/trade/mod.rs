@@ -325,7 +325,13 @@ pub(crate) fn stem(prefix: &str, key: &str) -> String {
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '-' })
         .collect();
-    format!("{prefix}-{}", s.trim_matches('-'))
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if !(c == '-' && out.ends_with('-')) {
+            out.push(c);
+        }
+    }
+    format!("{prefix}-{}", out.trim_matches('-'))
 }
 
 #[cfg(test)]
