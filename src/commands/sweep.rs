@@ -217,7 +217,9 @@ fn plan(base: &RunArgs, params: &[SweepParam]) -> Result<(SweepFile, Vec<RunArgs
 /// `canopy sweep`.
 pub(crate) fn sweep(base: RunArgs, params: &[SweepParam]) -> Result<(), Failure> {
     if base.runs == 0 || base.batch_size == 0 || base.threads == Some(0) {
-        return Err(input(anyhow!("--runs, --batch-size and --threads must be > 0")));
+        return Err(input(anyhow!(
+            "--runs, --batch-size and --threads must be > 0"
+        )));
     }
     let (file, args) = plan(&base, params)?;
     // every point's inputs loaded and overridden before anything runs: a bad value anywhere
@@ -324,11 +326,12 @@ fn differences(old: &SweepFile, new: &SweepFile) -> String {
 
 fn read_sweep(dir: &Path) -> Result<SweepFile, Failure> {
     let def = dir.join("sweep.json");
-    let text = std::fs::read_to_string(&def)
-        .map_err(|e| input(anyhow!("{}: {e}", def.display())))?;
+    let text =
+        std::fs::read_to_string(&def).map_err(|e| input(anyhow!("{}: {e}", def.display())))?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| input(anyhow!("{}: not JSON: {e}", def.display())))?;
-    if v.get("sweep_version").and_then(serde_json::Value::as_u64) != Some(u64::from(SWEEP_VERSION)) {
+    if v.get("sweep_version").and_then(serde_json::Value::as_u64) != Some(u64::from(SWEEP_VERSION))
+    {
         return Err(input(anyhow!(
             "{}: sweep version {}, but this build reads version {SWEEP_VERSION}",
             def.display(),
@@ -414,8 +417,7 @@ fn trade(dir: &Path, file: &SweepFile) -> Result<canopy_report::trade::Trade, Fa
             )));
         }
         let overrides = recorded_overrides(&m.overrides)?;
-        let loaded =
-            load_overridden(Path::new(&m.scenario_file), &overrides).map_err(input)?;
+        let loaded = load_overridden(Path::new(&m.scenario_file), &overrides).map_err(input)?;
         let requirements = match &loaded.requirements {
             Some(v) => canopy_summary::check::parse(v)
                 .map_err(|e| input(anyhow!("{}: {e}", m.scenario_file)))?,
@@ -437,10 +439,15 @@ fn trade(dir: &Path, file: &SweepFile) -> Result<canopy_report::trade::Trade, Fa
             report_version: crate::build_identity::build().id,
             subset: None,
         };
-        let point = canopy_report::trade::point(&report_input, &p.dir, p.index.clone(), p.values.clone())
-            .map_err(|e| input(anyhow!(e)))?;
+        let point =
+            canopy_report::trade::point(&report_input, &p.dir, p.index.clone(), p.values.clone())
+                .map_err(|e| input(anyhow!(e)))?;
         points.push(point);
-        scenario = (loaded.scenario.name.clone(), m.scenario_file.clone(), m.dispersions_file.clone());
+        scenario = (
+            loaded.scenario.name.clone(),
+            m.scenario_file.clone(),
+            m.dispersions_file.clone(),
+        );
     }
     Ok(canopy_report::trade::Trade {
         scenario: scenario.0,

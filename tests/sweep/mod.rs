@@ -30,7 +30,12 @@ fn table(dir: &Path) -> Vec<TypedColumn> {
 
 /// A float column as bit patterns (NaN-safe equality).
 fn column(t: &[TypedColumn], name: &str) -> Vec<u64> {
-    match &t.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no {name}")).values {
+    match &t
+        .iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no {name}"))
+        .values
+    {
         Values::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
         _ => panic!("{name} is not a float column"),
     }
@@ -88,37 +93,88 @@ fn a_resumed_sweep_equals_an_uninterrupted_one_and_shares_its_draws() {
     let r = tutorial_sweep(&b);
     let said = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(said.contains("point 1 of 3") && said.lines().next().unwrap().contains("complete from before"), "{said}");
-    assert!(!said.lines().nth(1).unwrap().contains("complete from before"), "{said}");
-    assert_eq!(std::fs::read(b.join("p0/summary/part-000000.parquet")).unwrap(), kept);
+    assert!(
+        said.contains("point 1 of 3")
+            && said
+                .lines()
+                .next()
+                .unwrap()
+                .contains("complete from before"),
+        "{said}"
+    );
+    assert!(
+        !said
+            .lines()
+            .nth(1)
+            .unwrap()
+            .contains("complete from before"),
+        "{said}"
+    );
+    assert_eq!(
+        std::fs::read(b.join("p0/summary/part-000000.parquet")).unwrap(),
+        kept
+    );
     for p in ["p0", "p1", "p2"] {
         assert_eq!(bits(&table(&a.join(p))), bits(&table(&b.join(p))), "{p}");
     }
-    let ja: serde_json::Value = serde_json::from_slice(&std::fs::read(a.join("trade/trade.json")).unwrap()).unwrap();
-    let jb: serde_json::Value = serde_json::from_slice(&std::fs::read(b.join("trade/trade.json")).unwrap()).unwrap();
+    let ja: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("trade/trade.json")).unwrap()).unwrap();
+    let jb: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(b.join("trade/trade.json")).unwrap()).unwrap();
     assert_eq!(ja["points"], jb["points"]);
     // common random numbers: every dispersed input of run k is the same at every point,
     // while the swept value changes what was flown
     let (t0, t2) = (table(&a.join("p0")), table(&a.join("p2")));
-    let inputs: Vec<&str> = t0.iter().map(|c| c.name.as_str()).filter(|n| n.starts_with("in.")).collect();
+    let inputs: Vec<&str> = t0
+        .iter()
+        .map(|c| c.name.as_str())
+        .filter(|n| n.starts_with("in."))
+        .collect();
     assert_eq!(inputs.len(), 4, "{inputs:?}");
     for name in inputs {
         assert_eq!(column(&t0, name), column(&t2, name), "{name}");
     }
     let fired = "event.mortar_fire.time_s";
-    assert!(column(&t0, fired).iter().zip(column(&t2, fired)).all(|(x, y)| *x != y));
+    assert!(
+        column(&t0, fired)
+            .iter()
+            .zip(column(&t2, fired))
+            .all(|(x, y)| *x != y)
+    );
     // the same directory with another sweep is refused, naming what changed
     let r = canopy()
-        .args(["sweep", "scenarios/single-chute-descent.yaml", "--dispersions", "tests/data/dispersions-test.yaml", "--param", &format!("{TRIGGER}=0.5,1.5"), "-n", "8", "--batch-size", "4", "--out"])
+        .args([
+            "sweep",
+            "scenarios/single-chute-descent.yaml",
+            "--dispersions",
+            "tests/data/dispersions-test.yaml",
+            "--param",
+            &format!("{TRIGGER}=0.5,1.5"),
+            "-n",
+            "8",
+            "--batch-size",
+            "4",
+            "--out",
+        ])
         .arg(&a)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("holds another sweep: parameters changed"), "{err}");
+    assert!(
+        err.contains("holds another sweep: parameters changed"),
+        "{err}"
+    );
     // a point replays as any campaign's run, its override applied
     let r = canopy()
-        .args(["replay", a.join("p2").to_str().unwrap(), "--run", "5", "--history-rate", "5"])
+        .args([
+            "replay",
+            a.join("p2").to_str().unwrap(),
+            "--run",
+            "5",
+            "--history-rate",
+            "5",
+        ])
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&r.stdout).contains("identical, bit for bit"));
@@ -128,13 +184,27 @@ fn a_resumed_sweep_equals_an_uninterrupted_one_and_shares_its_draws() {
 fn a_bad_value_anywhere_in_a_sweep_is_refused_before_any_run() {
     let (_t, out) = scratch("bad");
     let r = canopy()
-        .args(["sweep", "scenarios/single-chute-descent.yaml", "--dispersions", "tests/data/dispersions-test.yaml", "--param", "lines.riser.stiffness_n_per_m=30000,-5", "-n", "2", "--out"])
+        .args([
+            "sweep",
+            "scenarios/single-chute-descent.yaml",
+            "--dispersions",
+            "tests/data/dispersions-test.yaml",
+            "--param",
+            "lines.riser.stiffness_n_per_m=30000,-5",
+            "-n",
+            "2",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("scenarios/single-chute-descent.yaml:106:") && err.contains("must be > 0, got -5"), "{err}");
+    assert!(
+        err.contains("scenarios/single-chute-descent.yaml:106:")
+            && err.contains("must be > 0, got -5"),
+        "{err}"
+    );
     assert!(!out.exists(), "no point ran");
 }
 
@@ -181,12 +251,34 @@ fn a_two_parameter_grid_names_its_points_and_tabulates_exact_intervals() {
     assert_eq!(dirs, ["p0-0", "p0-1", "p1-0", "p1-1"]);
     let values: Vec<Vec<&str>> = points
         .iter()
-        .map(|p| p["values"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect())
+        .map(|p| {
+            p["values"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap())
+                .collect()
+        })
         .collect();
-    assert_eq!(values, [["15000", "0.5"], ["15000", "2"], ["30000", "0.5"], ["30000", "2"]]);
+    assert_eq!(
+        values,
+        [
+            ["15000", "0.5"],
+            ["15000", "2"],
+            ["30000", "0.5"],
+            ["30000", "2"]
+        ]
+    );
     let csv = std::fs::read_to_string(out.join("trade/trade.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows[0][..3], ["point", "lines.riser.stiffness_n_per_m", "events.mortar_fire.trigger.above"]);
+    assert_eq!(
+        rows[0][..3],
+        [
+            "point",
+            "lines.riser.stiffness_n_per_m",
+            "events.mortar_fire.trigger.above"
+        ]
+    );
     assert_eq!(rows.len(), 5);
     for (row, (d, v)) in rows[1..].iter().zip(dirs.iter().zip(&values)) {
         assert_eq!(row[..3], [*d, v[0], v[1]]);
@@ -194,13 +286,19 @@ fn a_two_parameter_grid_names_its_points_and_tabulates_exact_intervals() {
     let mut exceeded = 0;
     // the CSV's numbers are Rust's shortest round-trip text, read back exactly
     let csv_field = |row: &[&str], name: &str| -> f64 {
-        let at = rows[0].iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name}"));
+        let at = rows[0]
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("no {name}"));
         row[at].parse().unwrap()
     };
     let key = "line.riser.peak_n max <= 7000";
     for (p, row) in points.iter().zip(&rows[1..]) {
         let t = table(&out.join(p["dir"].as_str().unwrap()));
-        let peaks: Vec<f64> = column(&t, "line.riser.peak_n").into_iter().map(f64::from_bits).collect();
+        let peaks: Vec<f64> = column(&t, "line.riser.peak_n")
+            .into_iter()
+            .map(f64::from_bits)
+            .collect();
         let risk = p["requirements"]
             .as_array()
             .unwrap()
@@ -208,9 +306,15 @@ fn a_two_parameter_grid_names_its_points_and_tabulates_exact_intervals() {
             .find(|r| r["column"] == "line.riser.peak_n")
             .unwrap();
         // the count recomputed from the point's own table, the interval from canopy-stats
-        let k = peaks.iter().filter(|x| x.is_finite() && **x > 7000.0).count() as u64;
+        let k = peaks
+            .iter()
+            .filter(|x| x.is_finite() && **x > 7000.0)
+            .count() as u64;
         let n = peaks.iter().filter(|x| x.is_finite()).count() as u64;
-        assert_eq!((risk["failures"].as_u64(), risk["n"].as_u64()), (Some(k), Some(n)));
+        assert_eq!(
+            (risk["failures"].as_u64(), risk["n"].as_u64()),
+            (Some(k), Some(n))
+        );
         let (lo, hi) = canopy_stats::clopper_pearson(k, n, 0.95);
         assert_eq!(csv_field(row, &format!("{key} | ci95_lower")), lo);
         assert_eq!(csv_field(row, &format!("{key} | ci95_upper")), hi);
@@ -220,12 +324,23 @@ fn a_two_parameter_grid_names_its_points_and_tabulates_exact_intervals() {
         exceeded += k;
     }
     assert!(exceeded > 0, "the lowered limit is exceeded somewhere");
-    for f in ["index.html", "summary.md", "figures/requirement-line.riser.peak_n-max-7000.png", "figures/headline-line.riser.peak_n.svg"] {
+    for f in [
+        "index.html",
+        "summary.md",
+        "figures/requirement-line.riser.peak_n-max-7000.png",
+        "figures/headline-line.riser.peak_n.svg",
+    ] {
         assert!(out.join("trade").join(f).is_file(), "{f}");
     }
     // `canopy report` on the sweep directory writes the same table again
     std::fs::remove_dir_all(out.join("trade")).unwrap();
-    let r = canopy().args(["report", out.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let r = canopy()
+        .args(["report", out.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
     assert_eq!(r.status.code(), Some(4));
-    assert_eq!(std::fs::read_to_string(out.join("trade/trade.csv")).unwrap(), csv);
+    assert_eq!(
+        std::fs::read_to_string(out.join("trade/trade.csv")).unwrap(),
+        csv
+    );
 }

@@ -57,7 +57,10 @@ fn an_override_of_the_dispersion_file_changes_its_draws() {
     // the same standard-normal draw, scaled by sigma about the mean 1 (0.1 in the file)
     let (n, w) = (narrow[0].1 - 1.0, wide[0].1 - 1.0);
     assert!(w.abs() > 1e-6, "the draw is not the mean");
-    assert!((n * 10.0 - w).abs() < 1e-12, "sigma 0.01 draws {n}, sigma 0.1 draws {w}");
+    assert!(
+        (n * 10.0 - w).abs() < 1e-12,
+        "sigma 0.01 draws {n}, sigma 0.1 draws {w}"
+    );
     // the other parameters' draws are untouched
     assert_eq!(narrow[1..], wide[1..]);
 }
@@ -68,7 +71,16 @@ fn an_override_is_recorded_and_its_runs_replay_bit_for_bit() {
     let dir = out.to_str().unwrap();
     let set = "lines.riser.stiffness_n_per_m=25000";
     let args = [
-        "run", "--dispersions", DISP, "-n", "6", "--batch-size", "3", "--quiet", "--out", dir,
+        "run",
+        "--dispersions",
+        DISP,
+        "-n",
+        "6",
+        "--batch-size",
+        "3",
+        "--quiet",
+        "--out",
+        dir,
     ];
     let r = canopy().args(args).args(["--set", set]).output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -88,8 +100,14 @@ fn an_override_is_recorded_and_its_runs_replay_bit_for_bit() {
         .unwrap();
     assert!(r.status.success());
     let (a, b) = (table(&out), table(&plain));
-    assert_eq!(column(&a, "in.lines.riser.stiffness_n_per_m"), column(&b, "in.lines.riser.stiffness_n_per_m"));
-    let (pa, pb) = (column(&a, "line.riser.peak_n"), column(&b, "line.riser.peak_n"));
+    assert_eq!(
+        column(&a, "in.lines.riser.stiffness_n_per_m"),
+        column(&b, "in.lines.riser.stiffness_n_per_m")
+    );
+    let (pa, pb) = (
+        column(&a, "line.riser.peak_n"),
+        column(&b, "line.riser.peak_n"),
+    );
     assert!(pa.iter().zip(&pb).all(|(x, y)| x != y), "{pa:?} {pb:?}");
     // replay applies the recorded override: the row is the campaign's
     let r = canopy()
@@ -97,7 +115,11 @@ fn an_override_is_recorded_and_its_runs_replay_bit_for_bit() {
         .output()
         .unwrap();
     let said = String::from_utf8_lossy(&r.stdout);
-    assert!(r.status.success() && said.contains("identical, bit for bit"), "{said}\n{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        r.status.success() && said.contains("identical, bit for bit"),
+        "{said}\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     // the same directory without the override is another campaign
     let r = canopy().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
@@ -113,33 +135,64 @@ fn a_bad_override_is_refused_before_any_run_with_its_place() {
     let cases: [(&str, &[&str]); 6] = [
         (
             "atmosphere.density_scale=1.1",
-            &["atmosphere.density_scale", "dispersed with `apply: absolute`"],
+            &[
+                "atmosphere.density_scale",
+                "dispersed with `apply: absolute`",
+            ],
         ),
         (
             "lines.riser.stifness_n_per_m=1",
-            &["scenarios/single-chute-descent.yaml:", "lines.riser.stifness_n_per_m", "unknown field `stifness_n_per_m`"],
+            &[
+                "scenarios/single-chute-descent.yaml:",
+                "lines.riser.stifness_n_per_m",
+                "unknown field `stifness_n_per_m`",
+            ],
         ),
         (
             "lines.riser.stiffness_n_per_m=-5",
-            &["scenarios/single-chute-descent.yaml:106:", "must be > 0, got -5", "--set lines.riser.stiffness_n_per_m=-5"],
+            &[
+                "scenarios/single-chute-descent.yaml:106:",
+                "must be > 0, got -5",
+                "--set lines.riser.stiffness_n_per_m=-5",
+            ],
         ),
         (
             "lines.ryser.stiffness_n_per_m=1",
-            &["lines.ryser.stiffness_n_per_m", "no key `ryser` under `lines`"],
+            &[
+                "lines.ryser.stiffness_n_per_m",
+                "no key `ryser` under `lines`",
+            ],
         ),
         (
             "events.mortar_fire.trigger.above=soon",
-            &["events.mortar_fire.trigger.above", "holds a number", "text cannot replace it"],
+            &[
+                "events.mortar_fire.trigger.above",
+                "holds a number",
+                "text cannot replace it",
+            ],
         ),
         (
             "dispersions.parameters[0].distribution.sigma=-1",
-            &["tests/data/dispersions-test.yaml:7:", "parameters[0].distribution.sigma: must be > 0, got -1"],
+            &[
+                "tests/data/dispersions-test.yaml:7:",
+                "parameters[0].distribution.sigma: must be > 0, got -1",
+            ],
         ),
     ];
     for (set, expected) in cases {
         let (_t, out) = scratch("bad");
         let r = canopy()
-            .args(["run", "--dispersions", DISP, "-n", "2", "--quiet", "--set", set, "--out"])
+            .args([
+                "run",
+                "--dispersions",
+                DISP,
+                "-n",
+                "2",
+                "--quiet",
+                "--set",
+                set,
+                "--out",
+            ])
             .arg(&out)
             .output()
             .unwrap();
@@ -156,16 +209,35 @@ fn a_bad_override_is_refused_before_any_run_with_its_place() {
 fn slurm_shards_carry_the_overrides() {
     let (_t, out) = scratch("slurm");
     let r = canopy()
-        .args(["slurm", "--dispersions", DISP, "--shards", "2", "--set", "events.mortar_fire.trigger.above=1.5", "--out"])
+        .args([
+            "slurm",
+            "--dispersions",
+            DISP,
+            "--shards",
+            "2",
+            "--set",
+            "events.mortar_fire.trigger.above=1.5",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let script = std::fs::read_to_string(out.join("shards.sbatch")).unwrap();
-    assert!(script.contains(" --set events.mortar_fire.trigger.above=1.5 "), "{script}");
+    assert!(
+        script.contains(" --set events.mortar_fire.trigger.above=1.5 "),
+        "{script}"
+    );
     let (_t, bad) = scratch("slurm-bad");
     let r = canopy()
-        .args(["slurm", "--dispersions", DISP, "--set", "events.mortar_fire.trigger.abov=1.5", "--out"])
+        .args([
+            "slurm",
+            "--dispersions",
+            DISP,
+            "--set",
+            "events.mortar_fire.trigger.abov=1.5",
+            "--out",
+        ])
         .arg(&bad)
         .output()
         .unwrap();

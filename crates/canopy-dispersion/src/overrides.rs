@@ -109,9 +109,12 @@ fn set_all<'o>(
         if let Some(why) = refused(&p.text) {
             return Err(fail(o, why));
         }
-        let old = p
-            .get(doc)
-            .map_err(|m| fail(o, m.replace("is not in the scenario", &format!("is not in {what}"))))?;
+        let old = p.get(doc).map_err(|m| {
+            fail(
+                o,
+                m.replace("is not in the scenario", &format!("is not in {what}")),
+            )
+        })?;
         if let Some(old) = old
             && !matches!(old, Value::Null)
             && std::mem::discriminant(old) != std::mem::discriminant(&o.value)
@@ -168,7 +171,11 @@ pub fn apply_overrides(
     }
     for (i, o) in list.iter().enumerate() {
         if list[..i].iter().any(|e| e.path == o.path) {
-            return Err(scenario_error(&source, o, format!("`{}` is set twice", o.path)));
+            return Err(scenario_error(
+                &source,
+                o,
+                format!("`{}` is set twice", o.path),
+            ));
         }
     }
     let (on_disp, on_scenario): (Vec<&Override>, Vec<&Override>) =
@@ -184,7 +191,13 @@ pub fn apply_overrides(
             })
         };
         let fail = |o: &Override, m: String| scenario_error(&source, o, m);
-        set_all(&mut doc, on_scenario.iter().copied(), "the scenario", &fail, &refused)?;
+        set_all(
+            &mut doc,
+            on_scenario.iter().copied(),
+            "the scenario",
+            &fail,
+            &refused,
+        )?;
         source.overridden(doc).map_err(|mut e| {
             // serde names no field for a key it does not know: place it at the override's
             if e.path.is_empty()
@@ -212,7 +225,10 @@ pub fn apply_overrides(
     if let Some(d) = &dispersions {
         let sources = d.input_sources();
         for o in &on_scenario {
-            if let Some((p, _)) = sources.iter().find(|(p, apply)| *apply == "absolute" && *p == o.doc_path.text) {
+            if let Some((p, _)) = sources
+                .iter()
+                .find(|(p, apply)| *apply == "absolute" && *p == o.doc_path.text)
+            {
                 return Err(scenario_error(
                     &source,
                     o,
@@ -271,12 +287,19 @@ fn override_dispersions(
             message: format!("--set {o}: {m}"),
         }
     };
-    let mut doc: Value = serde_yaml::from_str(&d.text).map_err(|e| canopy_config::yaml_error(&d.file, e))?;
+    let mut doc: Value =
+        serde_yaml::from_str(&d.text).map_err(|e| canopy_config::yaml_error(&d.file, e))?;
     let refused = |p: &str| {
         (p == "scenario" || p.starts_with("scenario.") || p.starts_with("scenario["))
             .then(|| "the dispersion file's `scenario` is not overridden: name the scenario on the command line".to_string())
     };
-    set_all(&mut doc, list.iter().copied(), "the dispersion file", &fail, &refused)?;
+    set_all(
+        &mut doc,
+        list.iter().copied(),
+        "the dispersion file",
+        &fail,
+        &refused,
+    )?;
     parse_dispersions_document(&d.text, &d.file, Some(doc)).map_err(|mut e| {
         e.message = format!("{} (after {})", e.message, blamed(list, &e.path));
         e

@@ -229,7 +229,11 @@ fn risks(input: &Input, report: &Report) -> Result<Vec<Risk>, ReportError> {
             pass: v.pass,
             failures,
             n,
-            probability: if n > 0 { failures as f64 / n as f64 } else { f64::NAN },
+            probability: if n > 0 {
+                failures as f64 / n as f64
+            } else {
+                f64::NAN
+            },
             ci95: [lo, hi],
             upper95: if n > 0 {
                 binomial_upper_bound(failures, n, 0.95)
@@ -245,7 +249,12 @@ fn risks(input: &Input, report: &Report) -> Result<Vec<Risk>, ReportError> {
 /// The report's headline statistics, flattened.
 fn headlines(r: &Report) -> Vec<Headline> {
     let mut out = Vec::new();
-    let stat = |out: &mut Vec<Headline>, quantity: String, label: String, unit: &str, s: &canopy_stats::Summary, which: &[&str]| {
+    let stat = |out: &mut Vec<Headline>,
+                quantity: String,
+                label: String,
+                unit: &str,
+                s: &canopy_stats::Summary,
+                which: &[&str]| {
         for w in which {
             let value = match *w {
                 "min" => s.min,
@@ -265,22 +274,68 @@ fn headlines(r: &Report) -> Vec<Headline> {
         }
     };
     for l in &r.loads {
-        stat(&mut out, format!("line.{}.peak_n", l.line), format!("{} peak load", l.line), "N", &l.peak_n, &["p50", "p99", "max"]);
+        stat(
+            &mut out,
+            format!("line.{}.peak_n", l.line),
+            format!("{} peak load", l.line),
+            "N",
+            &l.peak_n,
+            &["p50", "p99", "max"],
+        );
     }
     for p in &r.recontact {
         let base = format!("recontact.{}.{}", p.a, p.b);
-        stat(&mut out, format!("{base}.min_clearance_m"), format!("{} / {} minimum clearance", p.a, p.b), "m", &p.clearance_m, &["min", "p1", "p50"]);
+        stat(
+            &mut out,
+            format!("{base}.min_clearance_m"),
+            format!("{} / {} minimum clearance", p.a, p.b),
+            "m",
+            &p.clearance_m,
+            &["min", "p1", "p50"],
+        );
     }
     for d in &r.deploys {
         let b = &d.body;
-        stat(&mut out, format!("deploy.{b}.mach"), format!("{b} deploy Mach"), "1", &d.mach, &["p1", "p50", "p99"]);
-        stat(&mut out, format!("deploy.{b}.dynamic_pressure_pa"), format!("{b} deploy dynamic pressure"), "Pa", &d.dynamic_pressure_pa, &["p1", "p50", "p99"]);
-        stat(&mut out, format!("deploy.{b}.altitude_m"), format!("{b} deploy altitude"), "m", &d.altitude_m, &["p1", "p50", "p99"]);
+        stat(
+            &mut out,
+            format!("deploy.{b}.mach"),
+            format!("{b} deploy Mach"),
+            "1",
+            &d.mach,
+            &["p1", "p50", "p99"],
+        );
+        stat(
+            &mut out,
+            format!("deploy.{b}.dynamic_pressure_pa"),
+            format!("{b} deploy dynamic pressure"),
+            "Pa",
+            &d.dynamic_pressure_pa,
+            &["p1", "p50", "p99"],
+        );
+        stat(
+            &mut out,
+            format!("deploy.{b}.altitude_m"),
+            format!("{b} deploy altitude"),
+            "m",
+            &d.altitude_m,
+            &["p1", "p50", "p99"],
+        );
     }
     for t in &r.touchdown {
-        stat(&mut out, format!("touchdown.{}.speed_mps", t.body), format!("{} touchdown speed", t.body), "m/s", &t.speed_mps, &["p50", "p99", "max"]);
+        stat(
+            &mut out,
+            format!("touchdown.{}.speed_mps", t.body),
+            format!("{} touchdown speed", t.body),
+            "m/s",
+            &t.speed_mps,
+            &["p50", "p99", "max"],
+        );
         if let Some(g) = &t.target {
-            for (s, v) in [("p50", g.median_miss_m), ("p90", g.p90_miss_m), ("p99", g.p99_miss_m)] {
+            for (s, v) in [
+                ("p50", g.median_miss_m),
+                ("p90", g.p90_miss_m),
+                ("p99", g.p99_miss_m),
+            ] {
                 out.push(Headline {
                     quantity: format!("touchdown.{}.miss_m", t.body),
                     label: format!("{} miss distance from the target", t.body),
@@ -323,7 +378,13 @@ pub fn point_dir(index: &[usize], counts: &[usize]) -> String {
 pub(crate) fn stem(prefix: &str, key: &str) -> String {
     let s: String = key
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' { c } else { '-' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
         .collect();
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {

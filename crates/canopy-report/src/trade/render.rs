@@ -22,7 +22,8 @@ pub fn write(trade: &mut Trade, dir: &Path) -> Result<(), ReportError> {
     trade.figures = draw(trade, &figures)?;
     let doc = document(trade);
     let page = html(&doc, &figures).map_err(|e| io(&figures, e))?;
-    let json = serde_json::to_string_pretty(trade).map_err(|e| io(dir, std::io::Error::other(e)))?;
+    let json =
+        serde_json::to_string_pretty(trade).map_err(|e| io(dir, std::io::Error::other(e)))?;
     for (name, text) in [
         ("index.html", page),
         ("summary.md", markdown(&doc)),
@@ -59,7 +60,10 @@ fn keys(t: &Trade) -> (Vec<String>, Vec<(String, String, String)>) {
 fn abscissa(t: &Trade) -> (Vec<f64>, String) {
     let p = &t.parameters[0];
     match p.numeric() {
-        Some(v) => (t.points.iter().map(|pt| v[pt.index[0]]).collect(), p.path.clone()),
+        Some(v) => (
+            t.points.iter().map(|pt| v[pt.index[0]]).collect(),
+            p.path.clone(),
+        ),
         None => (
             t.points.iter().map(|pt| pt.index[0] as f64).collect(),
             format!("{} (index into {})", p.path, p.values.join(", ")),
@@ -77,7 +81,9 @@ fn groups(t: &Trade) -> Vec<(String, Vec<usize>)> {
             .iter()
             .enumerate()
             .map(|(j, v)| {
-                let members = (0..t.points.len()).filter(|&i| t.points[i].index[1] == j).collect();
+                let members = (0..t.points.len())
+                    .filter(|&i| t.points[i].index[1] == j)
+                    .collect();
                 (format!("{} = {v}: ", p2.path), members)
             })
             .collect(),
@@ -96,17 +102,23 @@ fn draw(t: &Trade, dir: &Path) -> Result<Vec<Figure>, ReportError> {
         let mut series = Vec::new();
         for (g, (prefix, members)) in groups.iter().enumerate() {
             let risk = |p: &Point, w: usize| {
-                p.requirements.iter().find(|r| &r.key == key).map_or(f64::NAN, |r| match w {
-                    0 => r.probability,
-                    1 => r.ci95[0],
-                    _ => r.ci95[1],
-                })
+                p.requirements
+                    .iter()
+                    .find(|r| &r.key == key)
+                    .map_or(f64::NAN, |r| match w {
+                        0 => r.probability,
+                        1 => r.ci95[0],
+                        _ => r.ci95[1],
+                    })
             };
             let (xs, ys) = pick(members, &|p| risk(p, 0));
-            series.push(Series::line(&format!("{prefix}failure probability"), xs, ys).with_color(g));
+            series
+                .push(Series::line(&format!("{prefix}failure probability"), xs, ys).with_color(g));
             for (w, name) in [(1, "95 % CI lower"), (2, "95 % CI upper")] {
                 let (xs, ys) = pick(members, &|p| risk(p, w));
-                series.push(Series::styled(&format!("{prefix}{name}"), xs, ys, Style::Points).with_color(g));
+                series.push(
+                    Series::styled(&format!("{prefix}{name}"), xs, ys, Style::Points).with_color(g),
+                );
             }
         }
         let s = stem("requirement", key);
@@ -128,7 +140,12 @@ fn draw(t: &Trade, dir: &Path) -> Result<Vec<Figure>, ReportError> {
         let stats: BTreeSet<String> = t
             .points
             .iter()
-            .flat_map(|p| p.headlines.iter().filter(|h| &h.quantity == quantity).map(|h| h.statistic.clone()))
+            .flat_map(|p| {
+                p.headlines
+                    .iter()
+                    .filter(|h| &h.quantity == quantity)
+                    .map(|h| h.statistic.clone())
+            })
             .collect();
         let mut series = Vec::new();
         let mut colour = 0;
@@ -181,7 +198,11 @@ fn risk_cell(p: &Point, key: &str) -> String {
 
 fn document(t: &Trade) -> Vec<Block> {
     let (reqs, heads) = keys(t);
-    let names: Vec<String> = t.parameters.iter().map(|p| format!("`{}`", p.path)).collect();
+    let names: Vec<String> = t
+        .parameters
+        .iter()
+        .map(|p| format!("`{}`", p.path))
+        .collect();
     let mut doc = vec![
         Block::Heading(1, format!("Trade study: {}", t.scenario), "top".into()),
         Block::Para(format!(
@@ -196,7 +217,14 @@ fn document(t: &Trade) -> Vec<Block> {
             if t.common_overrides.is_empty() {
                 String::new()
             } else {
-                format!(", at every point {}", t.common_overrides.iter().map(|o| format!("`--set {o}`")).collect::<Vec<_>>().join(" "))
+                format!(
+                    ", at every point {}",
+                    t.common_overrides
+                        .iter()
+                        .map(|o| format!("`--set {o}`"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
             }
         )),
         Block::Para(format!(
@@ -228,7 +256,11 @@ fn document(t: &Trade) -> Vec<Block> {
         })
         .collect();
     doc.push(Block::Table(head.clone(), rows));
-    doc.push(Block::Heading(2, "Requirements".into(), "requirements".into()));
+    doc.push(Block::Heading(
+        2,
+        "Requirements".into(),
+        "requirements".into(),
+    ));
     doc.push(Block::Para("The probability that a run lies beyond each requirement's bound, with its two-sided 95 % Clopper-Pearson interval and the count; FAIL where the requirement itself fails at that point (for a percentile requirement, when the probability exceeds 1 - p/100).".into()));
     let mut rh = vec!["requirement".to_string()];
     rh.extend(t.points.iter().map(|p| format!("`{}`", p.dir)));
@@ -242,18 +274,34 @@ fn document(t: &Trade) -> Vec<Block> {
         .collect();
     doc.push(Block::Table(rh.clone(), rows));
     push_figures(&mut doc, t, "requirements");
-    doc.push(Block::Heading(2, "Headline statistics".into(), "headlines".into()));
+    doc.push(Block::Heading(
+        2,
+        "Headline statistics".into(),
+        "headlines".into(),
+    ));
     let rows = heads
         .iter()
         .flat_map(|(q, _, unit)| {
-            let stats: BTreeSet<&str> = t.points.iter().flat_map(|p| p.headlines.iter().filter(|h| &h.quantity == q).map(|h| h.statistic.as_str())).collect();
+            let stats: BTreeSet<&str> = t
+                .points
+                .iter()
+                .flat_map(|p| {
+                    p.headlines
+                        .iter()
+                        .filter(|h| &h.quantity == q)
+                        .map(|h| h.statistic.as_str())
+                })
+                .collect();
             stats.into_iter().map(move |st| {
                 let mut r = vec![format!("`{q}` {st} ({unit})")];
                 r.extend(t.points.iter().map(|p| {
-                    p.headlines.iter().find(|h| &h.quantity == q && h.statistic == st).map_or("n/a".into(), |h| match h.ci95 {
-                        Some(c) => format!("{} [{}, {}]", num(h.value), num(c[0]), num(c[1])),
-                        None => num(h.value),
-                    })
+                    p.headlines
+                        .iter()
+                        .find(|h| &h.quantity == q && h.statistic == st)
+                        .map_or("n/a".into(), |h| match h.ci95 {
+                            Some(c) => format!("{} [{}, {}]", num(h.value), num(c[0]), num(c[1])),
+                            None => num(h.value),
+                        })
                 }));
                 r
             })
@@ -288,7 +336,14 @@ fn csv(t: &Trade) -> String {
     head.extend(t.parameters.iter().map(|p| p.path.clone()));
     head.extend(["runs".into(), "ok".into(), "failed".into()]);
     for k in &reqs {
-        for s in ["pass", "failures", "n", "probability", "ci95_lower", "ci95_upper"] {
+        for s in [
+            "pass",
+            "failures",
+            "n",
+            "probability",
+            "ci95_lower",
+            "ci95_upper",
+        ] {
             head.push(format!("{k} | {s}"));
         }
     }
