@@ -128,7 +128,7 @@ pub(crate) enum Command {
         #[arg(long)]
         max_run_wall_s: Option<f64>,
     },
-    /// Check a campaign directory against its scenario's requirements.
+    /// Check a campaign directory (or every point of a sweep) against its scenario's requirements.
     Check {
         /// Campaign directory.
         dir: PathBuf,

@@ -14,6 +14,9 @@ pub(crate) fn manifest(dir: &Path) -> Result<Manifest, Failure> {
 
 /// `canopy check`.
 pub fn check(dir: &Path) -> Result<(), Failure> {
+    if super::sweep::is_sweep(dir) {
+        return super::sweep::check(dir);
+    }
     let m = manifest(dir)?;
     let scenario = PathBuf::from(&m.scenario_file);
     let overrides = crate::inputs::recorded_overrides(&m.overrides)?;

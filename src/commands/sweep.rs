@@ -346,6 +346,40 @@ pub(crate) fn is_sweep(dir: &Path) -> bool {
     dir.join("sweep.json").is_file()
 }
 
+/// `canopy check SWEEP_DIR`: `canopy check` on every point, exit 4 if one fails.
+pub(crate) fn check(dir: &Path) -> Result<(), Failure> {
+    let file = read_sweep(dir)?;
+    let mut failing = Vec::new();
+    for p in &file.points {
+        let what: Vec<String> = file
+            .parameters
+            .iter()
+            .zip(&p.values)
+            .map(|(q, v)| format!("{}={v}", q.path))
+            .collect();
+        say!("{} ({}):", p.dir, what.join(", "));
+        match super::check::check(&dir.join(&p.dir)) {
+            Ok(()) => {}
+            Err(f) if f.code == crate::failure::ExitStatus::RequirementFailed => {
+                eprintln!("error: {:#}", f.error);
+                failing.push(p.dir.as_str());
+            }
+            Err(f) => return Err(f),
+        }
+    }
+    if failing.is_empty() {
+        say!("every point of {} passes every requirement", dir.display());
+        Ok(())
+    } else {
+        Err(requirement_failure(anyhow!(
+            "{} of {} points fail a requirement: {}",
+            failing.len(),
+            file.points.len(),
+            failing.join(", ")
+        )))
+    }
+}
+
 /// `canopy report SWEEP_DIR [--out DIR]`: the trade report again from the points' campaigns.
 pub(crate) fn report(dir: &Path, out: Option<PathBuf>, quiet: bool) -> Result<(), Failure> {
     let file = read_sweep(dir)?;

@@ -332,6 +332,11 @@ fn a_two_parameter_grid_names_its_points_and_tabulates_exact_intervals() {
     ] {
         assert!(out.join("trade").join(f).is_file(), "{f}");
     }
+    // `canopy check` on the sweep directory checks every point
+    let r = canopy().args(["check", out.to_str().unwrap()]).output().unwrap();
+    let said = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(4), "{said}");
+    assert_eq!(said.matches("PASS runs failed").count(), 4, "{said}");
     // `canopy report` on the sweep directory writes the same table again
     std::fs::remove_dir_all(out.join("trade")).unwrap();
     let r = canopy()

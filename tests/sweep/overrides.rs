@@ -244,3 +244,39 @@ fn slurm_shards_carry_the_overrides() {
     assert_eq!(r.status.code(), Some(2));
     assert!(!bad.exists());
 }
+
+#[test]
+fn shards_merge_check_and_report_under_the_overrides() {
+    let (_t, out) = scratch("shards");
+    let dir = out.to_str().unwrap();
+    // the example's riser limit lowered below every run's peak: check and report must judge
+    // by the overridden requirement, not the file's
+    let set = "requirements[0].max=3000";
+    for shard in ["0/2", "1/2"] {
+        let r = canopy()
+            .args(["run", "--dispersions", "examples/your-vehicle/dispersions.yaml", "-n", "6", "--batch-size", "3"])
+            .args(["--quiet", "--set", set, "--shard", shard, "--out", dir])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let r = canopy().args(["merge", dir]).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let m = canopy_campaign::Manifest::read(&out.join("manifest.json")).unwrap();
+    assert_eq!(m.overrides, [set]);
+    let r = canopy().args(["check", dir]).output().unwrap();
+    let said = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(4), "{said}");
+    assert!(said.contains("FAIL line.riser.peak_n max") && said.contains("<= 3000"), "{said}");
+    let r = canopy().args(["report", dir, "--quiet"]).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report/report.json")).unwrap()).unwrap();
+    let riser = report["requirements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["column"] == "line.riser.peak_n")
+        .unwrap();
+    assert_eq!((riser["bound"].as_f64(), riser["pass"].as_bool()), (Some(3000.0), Some(false)));
+}
