@@ -198,13 +198,8 @@ fn risks(input: &Input, report: &Report) -> Result<Vec<Risk>, ReportError> {
                 Some(Values::F64(x)) => x,
                 _ => Vec::new(),
             };
-            let beyond = |x: &f64| {
-                if v.op == "<=" {
-                    *x > v.bound
-                } else {
-                    *x < v.bound
-                }
-            };
+            let (above, bound) = run_bound(v);
+            let beyond = |x: &f64| if above { *x > bound } else { *x < bound };
             let finite = values.iter().filter(|x| x.is_finite());
             let n = finite.clone().count() as u64;
             (finite.filter(|x| beyond(x)).count() as u64, n)
@@ -244,6 +239,27 @@ fn risks(input: &Input, report: &Report) -> Result<Vec<Risk>, ReportError> {
         });
     }
     Ok(out)
+}
+
+/// The bound a verdict judges each run against, and whether a run beyond it lies above it: a
+/// probability requirement's verdict bounds the probability and names the column's bound in its
+/// statistic (`P(> 222000)`, `P(< 0)`); the others bound the column itself.
+fn run_bound(v: &canopy_summary::Verdict) -> (bool, f64) {
+    let named = v
+        .statistic
+        .strip_prefix("P(")
+        .and_then(|r| r.strip_suffix(')'));
+    if let Some(r) = named {
+        let (above, b) = match (r.strip_prefix("> "), r.strip_prefix("< ")) {
+            (Some(b), _) => (true, b),
+            (_, Some(b)) => (false, b),
+            _ => (true, ""),
+        };
+        if let Ok(b) = b.parse::<f64>() {
+            return (above, b);
+        }
+    }
+    (v.op == "<=", v.bound)
 }
 
 /// The report's headline statistics, flattened.
@@ -398,6 +414,65 @@ pub(crate) fn stem(prefix: &str, key: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_probability_requirement_counts_runs_beyond_its_column_bound() {
+        use canopy_parquet::TypedColumn;
+        let n = 40u64;
+        let table = vec![
+            TypedColumn {
+                name: "run_id".into(),
+                unit: "1".into(),
+                values: Values::U64((0..n).collect()),
+            },
+            TypedColumn {
+                name: "status".into(),
+                unit: "".into(),
+                values: Values::Text(vec![Some("ok".into()); n as usize]),
+            },
+            // three runs below zero
+            TypedColumn {
+                name: "clear_m".into(),
+                unit: "m".into(),
+                values: Values::F64((0..n).map(|i| i as f64 - 3.0).collect()),
+            },
+        ];
+        let yaml: serde_yaml::Value = serde_yaml::from_str(
+            "- {column: clear_m, min: 0.0, probability: 0.2, confidence: 0.95}\n- {column: clear_m, max: 30.0}",
+        )
+        .unwrap();
+        let input = Input {
+            table: (&table).into(),
+            metadata: &[],
+            parts: 1,
+            campaign_dir: "d".into(),
+            command: "canopy".into(),
+            requirements: canopy_summary::check::parse(&yaml).unwrap(),
+            settings: Default::default(),
+            notes: Vec::new(),
+            finished_utc: None,
+            generated_utc: String::new(),
+            report_version: String::new(),
+            subset: None,
+        };
+        let p = point(&input, "p0", vec![0], vec!["1".into()]).unwrap();
+        let risk = |c: &str, st: &str| {
+            p.requirements
+                .iter()
+                .find(|r| r.column == c && r.statistic.starts_with(st))
+                .unwrap()
+        };
+        let prob = risk("clear_m", "P(");
+        assert_eq!((prob.failures, prob.n), (3, n));
+        assert_eq!(prob.ci95, {
+            let (a, b) = clopper_pearson(3, n, 0.95);
+            [a, b]
+        });
+        assert!(prob.pass, "upper bound {} <= 0.2", prob.upper95);
+        let max = risk("clear_m", "max");
+        assert_eq!((max.failures, max.pass), (6, false), "34..36 above 30");
+        assert_eq!(p.requirements[0].key, "runs failed == 0");
+    }
 
     #[test]
     fn point_directories_sort_in_grid_order() {
