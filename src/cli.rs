@@ -38,6 +38,11 @@ pub(crate) struct CampaignArgs {
     /// Runs per part file: the unit of resume (a kill loses at most the batches in flight).
     #[arg(long, default_value_t = 100)]
     batch_size: u64,
+    /// Override a scenario value before the dispersions, PATH=VALUE (repeatable): PATH as a
+    /// dispersion path (`events.mortar_fire.trigger.above`, `...bank_deg[2]`), or
+    /// `dispersions.PATH` into the dispersion file; VALUE a YAML scalar or flow value.
+    #[arg(long = "set", value_name = "PATH=VALUE", value_parser = crate::inputs::parse_override)]
+    overrides: Vec<canopy_dispersion::Override>,
 }
 
 #[derive(Subcommand)]
@@ -91,6 +96,15 @@ pub(crate) enum Command {
         #[command(flatten)]
         method: crate::commands::subset::MethodArgs,
     },
+    /// A trade study: one campaign per value of --param (or per point of two --params' grid),
+    /// all with the same seed, then the trade report in OUT/trade (exit 4 if a point fails a
+    /// requirement).
+    Sweep {
+        #[command(flatten)]
+        campaign: CampaignArgs,
+        #[command(flatten)]
+        sweep: crate::commands::sweep::SweepOptions,
+    },
     /// Check that the part files of a (sharded) campaign cover every run exactly once, and write
     /// its manifest.
     Merge {
@@ -114,7 +128,7 @@ pub(crate) enum Command {
         #[arg(long)]
         max_run_wall_s: Option<f64>,
     },
-    /// Check a campaign directory against its scenario's requirements.
+    /// Check a campaign directory (or every point of a sweep) against its scenario's requirements.
     Check {
         /// Campaign directory.
         dir: PathBuf,
@@ -191,8 +205,27 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
                 quiet,
                 shard,
                 max_run_wall_s,
+                overrides: c.overrides,
             },
         ),
+        Command::Sweep { campaign: c, sweep } => {
+            let base = sweep.base(RunArgs {
+                scenario: c.scenario,
+                dispersions: c.dispersions,
+                runs: c.runs,
+                seed: c.seed,
+                threads: None,
+                out: PathBuf::new(),
+                batch_size: c.batch_size,
+                force: sweep.force,
+                check: false,
+                quiet: false,
+                shard: None,
+                max_run_wall_s: None,
+                overrides: c.overrides,
+            });
+            commands::sweep::sweep(base, &sweep.params)
+        }
         Command::Merge { dir } => commands::merge::merge(&dir),
         Command::Slurm {
             campaign: c,
@@ -210,6 +243,7 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
             cpus_per_task,
             out,
             max_run_wall_s,
+            overrides: c.overrides,
         }),
         Command::Check { dir } => commands::check::check(&dir),
         Command::Report {
