@@ -14,11 +14,14 @@ pub(crate) enum ExitStatus {
     OutputNotWritten = 3,
     /// A campaign requirement failed.
     RequirementFailed = 4,
+    /// A campaign finished, every run recorded, but some runs failed (`run`, `merge`): a gate
+    /// on the exit status cannot pass on a campaign of failures.
+    RunsFailed = 5,
 }
 
 impl ExitStatus {
     /// The `after_help` line of `canopy --help`.
-    pub(crate) const HELP: &'static str = "Exit codes: 0 success, 1 simulation failed, 2 bad input or arguments, 3 output not written, 4 a campaign requirement failed.";
+    pub(crate) const HELP: &'static str = "Exit codes: 0 success, 1 simulation failed, 2 bad input or arguments, 3 output not written, 4 a campaign requirement failed, 5 a campaign finished with failed runs.";
 }
 
 impl From<ExitStatus> for std::process::ExitCode {
@@ -53,6 +56,14 @@ pub(crate) fn output(e: impl Into<anyhow::Error>) -> Failure {
 pub(crate) fn requirement_failure(e: anyhow::Error) -> Failure {
     Failure {
         code: ExitStatus::RequirementFailed,
+        error: e,
+    }
+}
+
+/// A campaign that finished with failed runs (exit 5).
+pub(crate) fn runs_failed(e: anyhow::Error) -> Failure {
+    Failure {
+        code: ExitStatus::RunsFailed,
         error: e,
     }
 }

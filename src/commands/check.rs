@@ -5,20 +5,32 @@ use crate::shell::{command_name, shell_word};
 use anyhow::anyhow;
 use canopy_campaign::Manifest;
 use canopy_summary::check as req;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A campaign directory's manifest.
 pub(crate) fn manifest(dir: &Path) -> Result<Manifest, Failure> {
     Manifest::read(&dir.join("manifest.json")).map_err(|e| input(anyhow!(e)))
 }
 
+/// The inputs a campaign ran, from its directory's own copy (wherever the directory is, and
+/// whatever became of the original files).
+pub(crate) fn stored(dir: &Path, m: &Manifest) -> Result<canopy_campaign::StoredInputs, Failure> {
+    canopy_campaign::read_stored(dir, m).map_err(|e| input(anyhow!(e)))
+}
+
 /// `canopy check`.
 pub fn check(dir: &Path) -> Result<(), Failure> {
     let m = manifest(dir)?;
-    let scenario = PathBuf::from(&m.scenario_file);
-    let loaded = canopy_config::load_scenario(&scenario).map_err(input)?;
+    let inputs = stored(dir, &m)?;
+    let loaded = inputs.source.base();
     let reqs = match &loaded.requirements {
-        Some(v) => req::parse(v).map_err(|e| input(anyhow!("{}: {e}", scenario.display())))?,
+        Some(v) => req::parse(v).map_err(|e| {
+            input(anyhow!(
+                "{} (the campaign's copy of {}): {e}",
+                inputs.scenario_file.display(),
+                m.scenario_file
+            ))
+        })?,
         None => Vec::new(),
     };
     let mut table = canopy_summary::read_summary(dir).map_err(|e| input(anyhow!(e)))?;

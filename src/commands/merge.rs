@@ -1,6 +1,6 @@
 //! `canopy merge`.
 
-use crate::failure::{Failure, input};
+use crate::failure::{Failure, input, runs_failed};
 use anyhow::anyhow;
 use std::path::Path;
 
@@ -32,6 +32,9 @@ pub fn merge(dir: &Path) -> Result<(), Failure> {
             r.runs
         )));
     }
+    // the merged campaign must carry its own inputs, as every reader uses that copy
+    let m = super::check::manifest(dir)?;
+    super::check::stored(dir, &m)?;
     say!(
         "{}: complete, {} runs in {} part files ({} ok, {} failed); wrote manifest.json",
         dir.display(),
@@ -40,5 +43,14 @@ pub fn merge(dir: &Path) -> Result<(), Failure> {
         r.counts.0,
         r.counts.1
     );
+    if r.counts.1 > 0 {
+        return Err(runs_failed(anyhow!(
+            "{} of {} runs failed (their reasons are in the summary's `error` column; `{} report {}` lists them)",
+            r.counts.1,
+            r.runs,
+            crate::shell::command_name(),
+            crate::shell::shell_word(&dir.display().to_string())
+        )));
+    }
     Ok(())
 }

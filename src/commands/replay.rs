@@ -5,7 +5,6 @@ use crate::outputs::{replace_dir, temp_sibling, write_outputs};
 use anyhow::anyhow;
 use canopy_campaign::Campaign;
 use canopy_campaign::manifest::{Manifest, Method};
-use canopy_summary::provenance::{key, listing_changes};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -30,39 +29,10 @@ pub fn replay(
         )));
     }
     let seed = m.seed;
-    let scenario = PathBuf::from(&m.scenario_file);
-    let source = canopy_config::load_source(&scenario).map_err(input)?;
-    let disp = match m.dispersions_file.as_deref() {
-        Some(d) => Some(canopy_dispersion::load_dispersions(Path::new(d)).map_err(input)?),
-        None => None,
-    };
-    // replaying against edited inputs (the scenario, a table it loads, the dispersions) would
-    // silently give another run
-    let mut changed = Vec::new();
-    let base = source.base();
-    if m.scenario_inputs_sha256 != base.inputs_sha256() {
-        let old = m
-            .provenance
-            .get(key::SCENARIO_INPUTS)
-            .map_or("", String::as_str);
-        let named = listing_changes(old, &base.inputs_listing());
-        if named.is_empty() {
-            changed.push("the scenario inputs".to_string());
-        }
-        changed.extend(named);
-    }
-    if disp.as_ref().is_some_and(|d| {
-        m.dispersions_sha256.as_deref() != Some(canopy_summary::sha256_hex(&d.text).as_str())
-    }) {
-        changed.push("dispersions".into());
-    }
-    if !changed.is_empty() {
-        return Err(input(anyhow!(
-            "{} changed since the campaign ran (SHA-256 differs from manifest.json); replay needs the inputs the campaign ran",
-            changed.join(", ")
-        )));
-    }
-    let mut campaign = Campaign::new(&source, disp.as_ref(), crate::build_identity::build());
+    // the campaign's own copy of its inputs, every hash checked against the manifest
+    let inputs = super::check::stored(dir, &m)?;
+    let (source, disp) = (&inputs.source, inputs.dispersions);
+    let mut campaign = Campaign::new(source, disp.as_ref(), crate::build_identity::build());
     // the campaign's wall-clock limit, if any, so that a run that hit it fails again here
     campaign
         .set_max_run_wall_s(m.max_run_wall_s)

@@ -59,36 +59,7 @@ pub fn report(
     if !dir.join("manifest.json").exists() {
         notes.push(format!("{} has no manifest.json (shards not merged yet?): the replay commands work after `{} merge {}`", dir.display(), crate::shell::command_name(), dir.display()));
     }
-    let recorded = table.meta("canopy.scenario_file").map(PathBuf::from);
-    let (requirements, settings) = match (&scenario, &recorded) {
-        // a scenario named on the command line must load
-        (Some(file), _) => {
-            let loaded = canopy_config::load_scenario(file).map_err(input)?;
-            if table.meta("canopy.scenario_sha256")
-                != Some(canopy_summary::sha256_hex(&loaded.text).as_str())
-            {
-                notes.push(format!("requirements, envelopes and target from {}, which differs from the scenario the campaign ran", file.display()));
-            }
-            scenario_context(file, &loaded)?
-        }
-        (None, Some(file)) => match canopy_config::load_scenario(file) {
-            Ok(loaded)
-                if table.meta("canopy.scenario_sha256")
-                    == Some(canopy_summary::sha256_hex(&loaded.text).as_str()) =>
-            {
-                scenario_context(file, &loaded)?
-            }
-            Ok(_) => {
-                notes.push(format!("{} has changed since the campaign ran, so its requirements, envelopes and target are not shown (name a scenario with --scenario to use one)", file.display()));
-                Default::default()
-            }
-            Err(e) => {
-                notes.push(format!("scenario file not readable here ({e}); requirements, envelopes and target are not shown"));
-                Default::default()
-            }
-        },
-        (None, None) => Default::default(),
-    };
+    let (requirements, settings) = scenario_for_report(dir, manifest.as_ref(), scenario.as_deref(), &mut notes)?;
     let input_data = canopy_report::Input {
         table: (&table).into(),
         metadata: table.metadata(),
@@ -114,32 +85,86 @@ pub fn report(
     };
     replace_dir(&tmp, &out).map_err(output)?;
     if !quiet {
-        let h = &report.header;
-        say!(
-            "report of {} runs ({} ok, {} failed, {} part files) -> {}",
-            h.runs_covered,
-            h.counts.ok,
-            h.counts.failed,
-            h.parts,
-            out.join("index.html").display()
-        );
-        for n in &h.notes {
-            say!("note: {n}");
-        }
-        if let Some(s) = &report.subset {
-            say!("subset simulation: {}", s.statement);
-        }
-        for p in &report.recontact {
-            say!("recontact {} / {}: {}", p.a, p.b, p.statement);
-        }
-        let failing = report.requirements.iter().filter(|r| !r.pass).count();
-        say!(
-            "requirements: {} of {} checks pass",
-            report.requirements.len() - failing,
-            report.requirements.len()
-        );
+        say_block!(console_summary(&report, &out));
     }
     Ok(())
+}
+
+/// "1 run", "2 runs".
+fn plural(n: u64, one: &str, many: &str) -> String {
+    if n == 1 {
+        format!("1 {one}")
+    } else {
+        format!("{n} {many}")
+    }
+}
+
+/// The few lines `report` prints (a dozen at most): the counts, the verdict, what failed, the
+/// recontacts in one line; the full lists are in the files it names.
+fn console_summary(report: &canopy_report::Report, out: &Path) -> String {
+    use std::fmt::Write;
+    const MAX_NOTES: usize = 3;
+    const MAX_FAILING: usize = 3;
+    let h = &report.header;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "report of {} ({} ok, {} failed, {}) -> {}",
+        plural(h.runs_covered, "run", "runs"),
+        h.counts.ok,
+        h.counts.failed,
+        plural(h.parts as u64, "part file", "part files"),
+        out.join("index.html").display()
+    );
+    for n in h.notes.iter().take(MAX_NOTES) {
+        let _ = writeln!(s, "note: {n}");
+    }
+    if h.notes.len() > MAX_NOTES {
+        let _ = writeln!(s, "note: {} more in the report", h.notes.len() - MAX_NOTES);
+    }
+    if let Some(sub) = &report.subset {
+        let _ = writeln!(s, "subset simulation: {}", sub.statement);
+    }
+    let failing: Vec<_> = report.requirements.iter().filter(|r| !r.pass).collect();
+    let _ = writeln!(
+        s,
+        "requirements: {} of {} checks pass",
+        report.requirements.len() - failing.len(),
+        report.requirements.len()
+    );
+    for f in failing.iter().take(MAX_FAILING) {
+        let _ = writeln!(s, "  FAIL {}", f.what);
+    }
+    if failing.len() > MAX_FAILING {
+        let _ = writeln!(s, "  ... {} more failing (summary.md)", failing.len() - MAX_FAILING);
+    }
+    let hit: Vec<_> = report.recontact.iter().filter(|p| p.recontacts > 0).collect();
+    if let Some(worst) = hit.iter().max_by(|a, b| a.fraction.total_cmp(&b.fraction)) {
+        let _ = writeln!(
+            s,
+            "recontact: {} of {} watched pairs recontact in some run; most often {} / {}: {}",
+            hit.len(),
+            report.recontact.len(),
+            worst.a,
+            worst.b,
+            worst.statement
+        );
+    } else if !report.recontact.is_empty() {
+        let _ = writeln!(
+            s,
+            "recontact: {} in no run",
+            match report.recontact.len() {
+                1 => "the one watched pair recontacts".to_string(),
+                n => format!("none of the {n} watched pairs recontacts"),
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "every pair, load, deployment and touchdown: {} (and report.json)",
+        out.join("summary.md").display()
+    );
+    s
 }
 
 /// The output directory is replaced whole, so it must be neither the campaign, nor inside its
@@ -184,6 +209,55 @@ fn guard_output(dir: &Path, out: &Path) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+/// The requirements and report settings: from the campaign's own copy of its scenario, or from
+/// `--scenario FILE`, which is compared with the campaign's recorded input hashes and, when it
+/// differs, named in the report as a different model than the one the campaign ran.
+fn scenario_for_report(
+    dir: &Path,
+    manifest: Option<&canopy_campaign::Manifest>,
+    scenario: Option<&Path>,
+    notes: &mut Vec<String>,
+) -> Result<(Vec<req::Requirement>, canopy_config::ReportSettings), Failure> {
+    // the manifest, or (shards not merged yet) a shard's, records the stored copy
+    let shard_manifest = || {
+        let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
+            .ok()?
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("manifest-shard-"))
+            })
+            .collect();
+        names.sort();
+        names
+            .first()
+            .and_then(|p| canopy_campaign::Manifest::read(p).ok())
+    };
+    let recorded = manifest.cloned().or_else(shard_manifest);
+    if let Some(file) = scenario {
+        let loaded = canopy_config::load_scenario(file).map_err(input)?;
+        if recorded
+            .as_ref()
+            .is_none_or(|m| m.scenario_inputs_sha256 != loaded.inputs_sha256())
+        {
+            notes.push(format!(
+                "a different model: requirements, envelopes and target from {}, whose inputs (SHA-256 {}) are not the ones the campaign ran{}",
+                file.display(),
+                loaded.inputs_sha256(),
+                recorded.as_ref().map_or(String::new(), |m| format!(" ({})", m.scenario_inputs_sha256))
+            ));
+        }
+        return scenario_context(file, &loaded);
+    }
+    let Some(m) = recorded else {
+        notes.push("no manifest records the campaign's inputs, so requirements, envelopes and target are not shown".into());
+        return Ok(Default::default());
+    };
+    let inputs = super::check::stored(dir, &m)?;
+    scenario_context(&inputs.scenario_file, inputs.source.base())
 }
 
 fn scenario_context(

@@ -36,6 +36,7 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     let mut rep = Reporter::new(a.quiet, std::io::stderr().is_terminal());
     let manifest = campaign.run(&settings, &a.out, &mut |p| rep.report(p)).map_err(|e| match e {
         canopy_campaign::CampaignError::Settings(m) => input(anyhow!(m)),
+        e @ canopy_campaign::CampaignError::AllFailed { .. } => input(anyhow!(e)),
         other => output(anyhow!(
             "campaign stopped, output not writable: {other}; the part files already in {} are complete, and the same command resumes from them",
             a.out.display()
@@ -75,9 +76,30 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
             );
         }
     }
-    if a.check && a.shard.is_none() {
-        super::check::check(&a.out)
-    } else {
-        Ok(())
+    if a.shard.is_some() {
+        // a shard's failed runs are counted when the shards are merged
+        return Ok(());
     }
+    if a.check {
+        super::check::check(&a.out)?;
+    }
+    failed_runs_status(&manifest, &a.out)
+}
+
+/// A finished campaign with failed runs exits non-zero (5), so a gate on the exit status
+/// cannot pass on a campaign of failures; the rows and their reasons are all written.
+pub(crate) fn failed_runs_status(
+    manifest: &canopy_campaign::Manifest,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    let failed = manifest.counts.failed;
+    if failed == 0 {
+        return Ok(());
+    }
+    Err(crate::failure::runs_failed(anyhow!(
+        "{failed} of {} runs failed (each row has its reason in `error`; `{} report {}` lists them, `replay --run K` reruns one)",
+        manifest.counts.ok + failed,
+        command_name(),
+        shell_word(&out.display().to_string())
+    )))
 }

@@ -54,14 +54,21 @@ pub fn run_sim(path: Option<&Path>, out: &Path, history_rate: f64, quiet: bool) 
 pub fn validate(path: &Path) -> Result<(), Failure> {
     let loaded = canopy_config::load_scenario(path).map_err(input)?;
     let s = &loaded.scenario;
+    let n = |k: usize, one: &str, many: &str| {
+        if k == 1 {
+            format!("1 {one}")
+        } else {
+            format!("{k} {many}")
+        }
+    };
     say!(
-        "{}: ok ({} parts, {} bodies, {} lines, {} nodes, {} events)",
+        "{}: ok ({}, {}, {}, {}, {})",
         path.display(),
-        s.parts.len(),
-        s.bodies.len(),
-        s.lines.len(),
-        s.nodes.len(),
-        s.events.len()
+        n(s.parts.len(), "part", "parts"),
+        n(s.bodies.len(), "body", "bodies"),
+        n(s.lines.len(), "line", "lines"),
+        n(s.nodes.len(), "node", "nodes"),
+        n(s.events.len(), "event", "events")
     );
     Ok(())
 }

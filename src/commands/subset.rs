@@ -182,7 +182,7 @@ fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
             shell_word(&a.out.display().to_string())
         );
     }
-    Ok(())
+    super::run::failed_runs_status(&manifest, &a.out)
 }
 
 /// The standard-normal coordinates of row `run` of a subset campaign in `dir`, in input order

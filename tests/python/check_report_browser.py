@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Loads a canopy report in real headless Chromium and fails on any console error, page error,
-failed request, request leaving the machine, or image that did not load.
+failed request, request leaving the machine, or image that did not load; and unless the page
+opens on its verdict card (the first section after the title, whole on the first 1400 x 900
+screen) and ends on its provenance.
 
 usage: check_report_browser.py REPORT_DIR [--expect-failure]
 
@@ -27,7 +29,7 @@ def check(report_dir: pathlib.Path) -> list[str]:
     problems: list[str] = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS, headless=True)
-        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
         page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
         page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
         page.on("requestfailed", lambda r: problems.append(f"request failed: {r.url[:120]} ({r.failure})"))
@@ -45,10 +47,34 @@ def check(report_dir: pathlib.Path) -> list[str]:
         for h in ["Requirements", "Failed runs", "Recontact", "Loads", "Deployment", "Touchdown", "Sensitivity", "Convergence"]:
             if h not in headings:
                 problems.append(f"section missing: {h}")
+        problems.extend(check_layout(page, headings))
         page.screenshot(path=str(report_dir.parent / f"{report_dir.name}-screenshot.png"))
         browser.close()
     print(f"browser: {page_file}: {len(images)} images, {len(images) - len(broken)} loaded, "
           f"{len(problems)} problems")
+    return problems
+
+
+def check_layout(page, headings: list[str]) -> list[str]:
+    """The verdict card is the first thing after the title and fits the first screen; the
+    provenance is the last section."""
+    problems = []
+    first = page.evaluate("""() => {
+        const h1 = document.querySelector('body > h1');
+        const next = h1 && h1.nextElementSibling;
+        if (!next) return null;
+        const box = next.getBoundingClientRect();
+        return {tag: next.tagName, id: next.id, top: box.top + window.scrollY,
+                bottom: box.bottom + window.scrollY, h1: h1 === document.body.firstElementChild};
+    }""")
+    if not first or not first["h1"]:
+        problems.append("the page does not open on its title")
+    elif first["tag"] != "SECTION" or first["id"] != "verdict":
+        problems.append(f"the first section after the title is <{first['tag'].lower()} id={first['id']!r}>, not the verdict card")
+    elif first["bottom"] > 900:
+        problems.append(f"the verdict card ends {first['bottom']:.0f} px down: not on the first 1400 x 900 screen")
+    if headings and headings[-1] != "Provenance":
+        problems.append(f"the last section is {headings[-1]!r}, not Provenance")
     return problems
 
 

@@ -8,7 +8,7 @@ use tempfile::TempDir;
 
 /// A path `<tmp>/canopy-report-XXXXXX/<name>`, not yet created, and the temporary directory
 /// holding it, which removes everything in it when it drops (also when the test fails).
-fn scratch(name: &str) -> (TempDir, PathBuf) {
+pub(super) fn scratch(name: &str) -> (TempDir, PathBuf) {
     let tmp = tempfile::Builder::new()
         .prefix("canopy-report-")
         .tempdir()
@@ -27,7 +27,7 @@ fn invoked() -> String {
     }
 }
 
-fn canopy() -> Command {
+pub(super) fn canopy() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_canopy"));
     c.current_dir(repo(""));
     c
@@ -51,7 +51,12 @@ fn campaign(dir: &Path, dispersions: &str, runs: &str) {
         .arg(dir)
         .output()
         .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // a campaign with failed runs finishes with every row written and exits 5
+    assert!(
+        matches!(r.status.code(), Some(0 | 5)),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
 }
 
 #[test]

@@ -2,5 +2,6 @@
 //! answers, and `canopy report` on real campaigns.
 
 mod cli;
+mod limits;
 mod stats;
 mod synthetic;

@@ -24,6 +24,7 @@ mod output;
 pub mod provenance;
 mod run;
 mod schema;
+pub mod stored;
 mod subset;
 pub mod time;
 
@@ -39,6 +40,7 @@ pub use identity::Build;
 pub use manifest::Manifest;
 pub use merge::{MergeReport, merge};
 pub use schema::{ColumnKind, ColumnSpec};
+pub use stored::{StoredInputs, read_stored};
 pub use subset::SubsetRun;
 
 /// A campaign could not be run or written.
@@ -61,6 +63,55 @@ pub enum CampaignError {
     /// The part files could not be read as one campaign.
     #[error("{0}")]
     Summary(#[from] canopy_summary::SummaryError),
+    /// Every run of the first batch failed for the same input reason (an invalid dispersed
+    /// scenario, a dispersion that cannot be applied): the campaign stopped there rather than
+    /// fail every run. The batch's part file, with every reason, is written.
+    #[error(
+        "every run of the first batch (runs {first}-{last}) failed for the same reason, so the campaign stopped rather than fail every run; run {first}: {reason}"
+    )]
+    AllFailed {
+        /// The batch's first run.
+        first: u64,
+        /// Its last run.
+        last: u64,
+        /// Run `first`'s reason.
+        reason: String,
+    },
+}
+
+/// Whether a failed run's reason is in its inputs (the dispersed scenario, the dispersions),
+/// not in the flight: such a reason repeats for every draw.
+pub fn is_input_reason(reason: &str) -> bool {
+    reason.starts_with("invalid dispersed scenario") || reason.starts_with("dispersion:")
+}
+
+/// The reason every record failed for, when all failed for one input reason (numbers in the
+/// reasons aside: a drawn value differs from run to run).
+pub fn uniform_input_reason(records: &[RunRecord]) -> Option<String> {
+    // each number (digits, sign, point, exponent) as one `#`
+    let shape = |r: &str| -> String {
+        let mut out = String::with_capacity(r.len());
+        let mut in_number = false;
+        for c in r.chars() {
+            let numeric = c.is_ascii_digit() || (in_number && matches!(c, '.' | 'e' | '-' | '+'));
+            if numeric && !in_number {
+                out.push('#');
+            } else if !numeric {
+                out.push(c);
+            }
+            in_number = numeric;
+        }
+        out
+    };
+    let first = records.first()?.result.as_ref().err()?;
+    if !is_input_reason(first) {
+        return None;
+    }
+    let want = shape(first);
+    records
+        .iter()
+        .all(|r| r.result.as_ref().err().is_some_and(|e| shape(e) == want))
+        .then(|| first.clone())
 }
 
 /// One run's record: what was applied and what came of it.

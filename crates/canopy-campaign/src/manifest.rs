@@ -12,8 +12,10 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The manifest layout this build writes and reads.
-pub const MANIFEST_VERSION: u32 = 2;
+/// The manifest layout this build writes and reads. Version 3 added the campaign's stored
+/// copy of its inputs ([`InputFile::stored`], [`Manifest::dispersions_stored`]); a version-2
+/// campaign, which has no copy, is refused with its version named.
+pub const MANIFEST_VERSION: u32 = 3;
 
 /// How a campaign's runs were drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -32,6 +34,9 @@ pub struct InputFile {
     pub path: String,
     /// SHA-256 of its bytes, hex.
     pub sha256: String,
+    /// The campaign's copy, relative to the campaign directory
+    /// (`inputs/<sha256>/<file name>`), which the readers use.
+    pub stored: String,
 }
 
 /// One dispersed input: its summary column, the scenario path it writes, how, and the unit.
@@ -150,6 +155,8 @@ pub struct Manifest {
     pub dispersions_file: Option<String>,
     /// SHA-256 of the dispersion file.
     pub dispersions_sha256: Option<String>,
+    /// The campaign's copy of the dispersion file, relative to the campaign directory.
+    pub dispersions_stored: Option<String>,
     /// The dispersed inputs, in column order.
     pub dispersed_inputs: Vec<DispersedInput>,
     /// The build that computed the rows.

@@ -60,10 +60,14 @@ impl Campaign<'_> {
                 .map(|(path, sha256)| InputFile {
                     path: path.clone(),
                     sha256: sha256.clone(),
+                    stored: crate::stored::stored_path(sha256, path),
                 })
                 .collect(),
             dispersions_file: self.dispersions.map(|d| d.file.display().to_string()),
             dispersions_sha256: self.dispersions.map(|d| sha256_hex(&d.text)),
+            dispersions_stored: self.dispersions.map(|d| {
+                crate::stored::stored_path(&sha256_hex(&d.text), &d.file.display().to_string())
+            }),
             dispersed_inputs: self.dispersed_inputs(),
             build: self.build.clone(),
             shard: settings

@@ -45,6 +45,7 @@ impl Campaign<'_> {
             Some((i, n)) => format!("manifest-shard-{i}-of-{n}.json"),
         });
         check_same_campaign(out, &manifest_path, &meta, settings.batch_size)?;
+        self.store_inputs(out)?;
         let pool = {
             let mut b = rayon::ThreadPoolBuilder::new();
             if let Some(t) = settings.threads {
@@ -146,14 +147,29 @@ impl Campaign<'_> {
             }
             drop(sender);
             let result = (|| {
+                let mut first = true;
                 for (b, record) in receiver.iter() {
                     let batch = &mut todo[b];
                     batch.records.push(record);
                     if batch.records.len() as u64 != batch.end - batch.start {
                         continue;
                     }
+                    // the first batch done failing in every run for one input reason stops
+                    // the campaign: every later draw would fail the same way
+                    let uniform = first
+                        .then(|| crate::uniform_input_reason(&batch.records))
+                        .flatten();
+                    first = false;
+                    let (start, end) = (batch.start, batch.end);
                     self.write_batch(out, meta, batch, tally)?;
                     tally.report();
+                    if let Some(reason) = uniform {
+                        return Err(CampaignError::AllFailed {
+                            first: start,
+                            last: end - 1,
+                            reason,
+                        });
+                    }
                 }
                 Ok(())
             })();

@@ -105,6 +105,7 @@ impl Campaign<'_> {
         let summary = out.join("summary");
         let manifest_path = out.join("manifest.json");
         check_same_campaign(out, &manifest_path, &meta, plain.batch_size)?;
+        self.store_inputs(out)?;
         std::fs::create_dir_all(&summary).map_err(|e| io(&summary, e))?;
         let known = known_points(&summary, &meta);
         let pool = {

@@ -77,6 +77,101 @@ pub fn load_scenario(path: &Path) -> Result<LoadedScenario, ConfigError> {
     convert::parse_scenario(&text, path)
 }
 
+/// The name among `candidates` closest to `name` by edit distance, when close enough to be a
+/// likely misspelling of it (at most one edit in three characters, at least one allowed).
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::damerau_levenshtein(name, c), c))
+        .filter(|(d, c)| *d > 0 && *d <= (name.chars().count().max(c.chars().count()) / 3).max(1))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// A serde message naming an unknown field or variant and the expected ones (``unknown field
+/// `stifness_n_per_m`, expected one of `a`, `b`, ...``), with `; did you mean `...`?` added
+/// when one of the expected names is close to the unknown one.
+pub fn with_suggestion(message: &str) -> String {
+    let ticked = |s: &str| -> Vec<String> {
+        s.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect()
+    };
+    let Some(rest) = message
+        .strip_prefix("unknown field `")
+        .or_else(|| message.strip_prefix("unknown variant `"))
+    else {
+        return message.to_string();
+    };
+    let Some((name, tail)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let Some(at) = tail.find("expected") else {
+        return message.to_string();
+    };
+    let expected = ticked(&tail[at..]);
+    match did_you_mean(name, expected.iter().map(String::as_str)) {
+        Some(s) => format!("{message}; did you mean `{s}`?"),
+        None => message.to_string(),
+    }
+}
+
+/// Whether `document` deserialises as a scenario (field names and types; no value checks),
+/// or the message, with a suggestion for a misspelt field, and the field path when one can be
+/// found: what a dispersion that writes a key the scenario does not set is checked with.
+pub fn check_document(document: &serde_yaml::Value) -> Result<(), String> {
+    use serde::Deserialize;
+    raw::RawScenario::deserialize(document)
+        .map(|_| ())
+        .map_err(|e| {
+            let message = with_suggestion(&plain_types(&e.to_string()));
+            match unknown_key_path(document, &message) {
+                Some(path) => format!("{path}: {message}"),
+                None => message,
+            }
+        })
+}
+
+/// For an ``unknown field `NAME` `` message, the dotted path of the first key `NAME` in
+/// `document` (a deserialiser working on a document in memory names no path itself).
+pub fn unknown_key_path(document: &serde_yaml::Value, message: &str) -> Option<String> {
+    fn find(v: &serde_yaml::Value, name: &str, at: &str) -> Option<String> {
+        let join = |k: &str| {
+            if at.is_empty() {
+                k.to_string()
+            } else {
+                format!("{at}.{k}")
+            }
+        };
+        match v {
+            serde_yaml::Value::Mapping(m) => m.iter().find_map(|(k, v)| {
+                let k = k.as_str()?;
+                if k == name {
+                    Some(join(k))
+                } else {
+                    find(v, name, &join(k))
+                }
+            }),
+            serde_yaml::Value::Sequence(s) => s
+                .iter()
+                .enumerate()
+                .find_map(|(i, v)| find(v, name, &format!("{at}[{i}]"))),
+            serde_yaml::Value::Tagged(t) => find(&t.value, name, at),
+            _ => None,
+        }
+    }
+    let name = message
+        .strip_prefix("unknown field `")?
+        .split_once('`')?
+        .0;
+    find(document, name, "")
+}
+
 /// [`yaml_error`], with an unknown field placed where it is written: inside a tagged mapping
 /// (`integrator: {method: ...}`, an aero model's `type:`) serde has buffered the content and
 /// reports the enclosing mapping or the document's start, and no path. When `index` holds
@@ -121,6 +216,7 @@ pub fn yaml_error(file: &Path, e: serde_yaml::Error) -> ConfigError {
     {
         (path, message) = (p.to_string(), rest.to_string());
     }
+    let message = with_suggestion(&message);
     ConfigError {
         file: file.to_path_buf(),
         line,

@@ -8,6 +8,9 @@ pub struct ReportSettings {
     pub deploy_envelopes: Vec<DeployEnvelope>,
     /// Landing target, if the scenario names one.
     pub target: Option<Target>,
+    /// Whether the scenario's planet is flat (touchdown is then x/y in the plane; its
+    /// latitude and longitude are only a projection of them).
+    pub flat_planet: bool,
 }
 
 /// A parachute's qualified deployment box in Mach and dynamic pressure.

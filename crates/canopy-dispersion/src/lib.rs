@@ -305,7 +305,7 @@ impl DispersionFile {
             }
             let profile = matches!(p.dist, Dist::AltitudeProfile { .. });
             for (j, dp) in p.paths.iter().enumerate() {
-                dp.check(scenario, p.apply, profile).map_err(|m| {
+                dp.check_on_load(scenario, p.apply, profile).map_err(|m| {
                     let at = if self.listed(p) {
                         format!("{}.path[{j}]", p.field)
                     } else {

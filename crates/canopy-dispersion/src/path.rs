@@ -92,10 +92,15 @@ impl DocPath {
             format!("`{}`", self.prefix(n))
         };
         match (&self.segs[n], parent) {
-            (Seg::Key(k), Value::Mapping(_)) => format!(
-                "`{}` is not in the scenario: no key `{k}` under {at}",
-                self.text
-            ),
+            (Seg::Key(k), Value::Mapping(m)) => {
+                let keys = m.keys().filter_map(Value::as_str);
+                let hint = canopy_config::did_you_mean(k, keys)
+                    .map_or(String::new(), |c| format!("; did you mean `{c}`?"));
+                format!(
+                    "`{}` is not in the scenario: no key `{k}` under {at}{hint}",
+                    self.text
+                )
+            }
             (Seg::Index(i), Value::Sequence(s)) => {
                 format!(
                     "`{}` is not in the scenario: index {i} is past the end of {at} ({} elements)",
@@ -138,6 +143,38 @@ impl DocPath {
         }
     }
 
+    /// Whether a key the scenario does not set may be set here: the scenario with a number (or
+    /// an altitude profile) written at the path must still be a scenario, so that a misspelt
+    /// key is refused here, with a suggestion, rather than fail every run of a campaign.
+    fn settable(&self, doc: &Value, profile: bool) -> Result<(), String> {
+        let mut trial = doc.clone();
+        let written = if profile {
+            self.apply_profile_unchecked(&mut trial, &[0.0, 1.0], &[1.0, 1.0])
+        } else {
+            self.slot_mut(&mut trial).map(|slot| *slot = num(1.0))
+        };
+        written?;
+        canopy_config::check_document(&trial).map_err(|m| {
+            let m = m
+                .strip_prefix(&format!("{}: ", self.text))
+                .map_or(m.clone(), str::to_string);
+            format!(
+                "`{}` is not in the scenario, and cannot be set there: {m}",
+                self.text
+            )
+        })
+    }
+
+    /// [`Self::check`], and for a key the scenario does not set, that the scenario format has
+    /// it there (what a dispersion file is checked with once, when it is loaded).
+    pub fn check_on_load(&self, doc: &Value, apply: Apply, profile: bool) -> Result<(), String> {
+        // a document that is no scenario (a test's fragment) has no format to check against
+        if self.find(doc)? == Found::Creatable && canopy_config::check_document(doc).is_ok() {
+            self.settable(doc, profile)?;
+        }
+        self.check(doc, apply, profile)
+    }
+
     /// Checks that `apply` of a number (`profile` false) or of an altitude profile mapping
     /// (`profile` true) can be made at this path of `doc`.
     pub fn check(&self, doc: &Value, apply: Apply, profile: bool) -> Result<(), String> {
@@ -160,7 +197,7 @@ impl DocPath {
                 }
             )),
             (_, Found::Creatable) => Err(format!(
-                "`{p}` is not in the scenario; `apply: {}` needs an existing number (use `apply: absolute` for an optional key)",
+                "`{p}` is an optional key the scenario does not set; `apply: {}` needs a number there to change: set it in the scenario, or draw the value itself with `apply: absolute`",
                 apply.name()
             )),
             (_, Found::Number | Found::Numbers) => Ok(()),
@@ -229,6 +266,16 @@ impl DocPath {
         factor: &[f64],
     ) -> Result<(), String> {
         self.check(doc, Apply::Absolute, true)?;
+        self.apply_profile_unchecked(doc, altitude_m, factor)
+    }
+
+    /// [`Self::apply_profile`] without the check.
+    fn apply_profile_unchecked(
+        &self,
+        doc: &mut Value,
+        altitude_m: &[f64],
+        factor: &[f64],
+    ) -> Result<(), String> {
         let slot = self.slot_mut(doc)?;
         let mut m = Mapping::new();
         m.insert(

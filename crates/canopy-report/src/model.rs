@@ -30,6 +30,21 @@ pub struct Report {
     pub subset: Option<SubsetSection>,
     /// Guidance and staging decisions (None when the campaign records none).
     pub onboard: Option<OnboardReport>,
+    /// Outputs the sensitivity analysis left out because they do not vary beyond round-off
+    /// (a correlation of them would rank noise).
+    pub constant_outputs: Vec<ConstantOutput>,
+}
+
+/// An output whose spread over the ok runs is round-off: reported as its value, never
+/// correlated.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConstantOutput {
+    /// Column.
+    pub column: String,
+    /// Its value (the mean of the runs).
+    pub value: f64,
+    /// Unit.
+    pub unit: String,
 }
 
 /// What the vehicle decided on board across the runs.
@@ -108,6 +123,9 @@ pub struct Header {
     pub campaign_dir: String,
     /// Things the reader should know (missing scenario file, partial coverage).
     pub notes: Vec<String>,
+    /// Whether the planet is flat: touchdown is then x/y in the plane, with no latitude and
+    /// longitude.
+    pub flat_planet: bool,
 }
 
 /// Runs by status.
@@ -219,6 +237,23 @@ pub struct PairReport {
     pub contact_speed_mps: Stats,
     /// The runs with the smallest clearance.
     pub worst: Vec<RunValue>,
+    /// For a pair that recontacts: the event the recontacts follow most often (the last event
+    /// before the closest approach), in how many of them, and the median time after it, s.
+    pub after_event: Option<AfterEvent>,
+    /// Whether the clearance is the same in every run (spread at round-off): the depth is then
+    /// set by the two shapes, not by the dispersions.
+    pub constant_clearance: bool,
+}
+
+/// The event a pair's recontacts follow.
+#[derive(Clone, Debug, Serialize)]
+pub struct AfterEvent {
+    /// Event name.
+    pub event: String,
+    /// Recontacting runs whose last event before the closest approach it is.
+    pub runs: u64,
+    /// Median time from the event to the closest approach, s.
+    pub median_delay_s: f64,
 }
 
 /// Loads on one line.
@@ -270,6 +305,23 @@ pub struct EnvelopeReport {
     pub outside: Runs,
     /// One-sided 95 % upper bound on the probability of deploying outside.
     pub outside_upper95: f64,
+    /// Each side of the box some run crossed: how many runs and by how much.
+    pub sides: Vec<EnvelopeSide>,
+}
+
+/// Runs beyond one side of a deployment box.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnvelopeSide {
+    /// `Mach above`, `Mach below`, `q above`, `q below`.
+    pub side: String,
+    /// The bound crossed (Mach, or Pa).
+    pub bound: f64,
+    /// Runs beyond it.
+    pub runs: u64,
+    /// Largest excess beyond it (Mach, or Pa).
+    pub max_excess: f64,
+    /// Median excess of those runs.
+    pub median_excess: f64,
 }
 
 /// A covariance ellipse and how much of the sample it holds.
@@ -314,6 +366,8 @@ pub struct TouchdownReport {
     pub ellipses_deg: Vec<EllipseReport>,
     /// The target against this body's points (primary body only).
     pub target: Option<TargetReport>,
+    /// Why there are no ellipses, when there are none.
+    pub no_ellipse: Option<String>,
 }
 
 /// The radii the touchdowns are counted within, m.

@@ -376,6 +376,26 @@ impl Ellipse {
     }
 }
 
+/// Relative spread at or below which a sample is constant, its spread round-off: a billionth of
+/// its magnitude (or of 1 in its SI unit, for values near zero). Doubles carry about 16
+/// significant digits and a simulation's sum of thousands of steps loses a few; dispersed
+/// inputs move outputs by far more than this.
+pub const ROUND_OFF_RELATIVE: f64 = 1e-9;
+
+/// Whether the finite values of `v` spread no more than round-off ([`ROUND_OFF_RELATIVE`]):
+/// such an output is constant, and a correlation or an ellipse of it would rank noise. An
+/// empty sample is not constant (there is nothing to say).
+pub fn is_round_off_spread(v: &[f64]) -> bool {
+    let mut finite = v.iter().copied().filter(|x| x.is_finite()).peekable();
+    if finite.peek().is_none() {
+        return false;
+    }
+    let (lo, hi, big) = finite.fold((f64::INFINITY, f64::NEG_INFINITY, 0.0_f64), |(lo, hi, big), x| {
+        (lo.min(x), hi.max(x), big.max(x.abs()))
+    });
+    hi - lo <= ROUND_OFF_RELATIVE * big.max(1.0)
+}
+
 /// Whether a 2x2 covariance has a proper ellipse (both principal variances above zero, beyond
 /// rounding): a constant coordinate or perfectly correlated coordinates have none.
 pub fn is_nondegenerate(cov: [[f64; 2]; 2]) -> bool {

@@ -75,9 +75,10 @@ struct Ctx<'a> {
 }
 
 /// CSV tables already read, by file name as written in the scenario (so dispersed variants
-/// of one scenario read each table once).
+/// of one scenario read each table once), and where to read a table named so instead of
+/// beside the scenario (a campaign's stored copy of its inputs).
 #[derive(Debug, Default)]
-struct CsvCache(Mutex<HashMap<String, CsvEntry>>);
+struct CsvCache(Mutex<HashMap<String, CsvEntry>>, HashMap<String, PathBuf>);
 
 /// One CSV table as read (or why it could not be), with the path it was read from.
 type CsvEntry = Result<(PathBuf, CsvTable), ConfigError>;
@@ -155,7 +156,10 @@ impl Ctx<'_> {
     }
 
     fn csv_path(&self, name: &str) -> PathBuf {
-        self.dir.join(name)
+        match self.csv.1.get(name) {
+            Some(p) => p.clone(),
+            None => self.dir.join(name),
+        }
     }
 
     /// Reads a CSV table named at `field`; a file that cannot be read at all is reported at the
@@ -202,8 +206,19 @@ pub struct ScenarioSource {
 impl ScenarioSource {
     /// Parses and validates scenario text; `file` names it in errors and locates its CSV tables.
     pub fn new(text: &str, file: &Path) -> ConfigResult<Self> {
+        Self::with_tables(text, file, HashMap::new())
+    }
+
+    /// [`Self::new`], reading each table the scenario names as a key of `tables` from the path
+    /// it maps to (a campaign's stored copy) rather than from beside `file`; the input listing
+    /// still names each table as the scenario writes it, so its hashes are the original's.
+    pub fn with_tables(
+        text: &str,
+        file: &Path,
+        tables: HashMap<String, PathBuf>,
+    ) -> ConfigResult<Self> {
         let index = PathIndex::build(text).map_err(|e| crate::syntax_error(file, e))?;
-        let csv = CsvCache::default();
+        let csv = CsvCache(Mutex::default(), tables);
         let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
         let ctx = Ctx {
             file,
@@ -251,6 +266,22 @@ impl ScenarioSource {
         &self.base
     }
 
+    /// Every table the scenario loaded: (name as the scenario writes it, the file read,
+    /// SHA-256 of its text), sorted by name.
+    pub fn table_files(&self) -> Vec<(String, PathBuf, String)> {
+        let cache = self.csv.0.lock().unwrap_or_else(|p| p.into_inner());
+        let mut out: Vec<(String, PathBuf, String)> = cache
+            .iter()
+            .filter_map(|(n, e)| {
+                e.as_ref()
+                    .ok()
+                    .map(|(p, t)| (n.clone(), p.clone(), t.sha256.clone()))
+            })
+            .collect();
+        out.sort();
+        out
+    }
+
     /// Builds and validates the scenario from a modified copy of [`Self::document`]; errors name
     /// the field and where it sits in the original file.
     pub fn build(&self, document: &serde_yaml::Value) -> ConfigResult<LoadedScenario> {
@@ -271,8 +302,16 @@ impl ScenarioSource {
             index: &self.index,
             csv: &self.csv,
         };
-        let raw: RawScenario =
-            serde_yaml::from_value(document).map_err(|e| ctx.err("", e.to_string()))?;
+        // deserialised from the document in place, so that an error can be located in it
+        let raw = {
+            use serde::Deserialize;
+            RawScenario::deserialize(&document).map_err(|e| {
+                let message = crate::with_suggestion(&e.to_string());
+                let path = crate::unknown_key_path(&document, &message)
+                    .unwrap_or_else(|| "(the dispersed document)".into());
+                ctx.err(&path, message)
+            })?
+        };
         let mut out = finish(&ctx, &raw, &self.file, &self.text, &self.text_sha256)?;
         attach(&mut out.scenario, &self.reference);
         Ok(out)

@@ -8,10 +8,17 @@ pub(super) fn report_settings(
     raw: &RawScenario,
     sc: &Scenario,
 ) -> ConfigResult<ReportSettings> {
+    let flat_planet = matches!(sc.planet.shape, PlanetShape::Flat(_));
     let Some(r) = &raw.report else {
-        return Ok(ReportSettings::default());
+        return Ok(ReportSettings {
+            flat_planet,
+            ..Default::default()
+        });
     };
-    let mut out = ReportSettings::default();
+    let mut out = ReportSettings {
+        flat_planet,
+        ..Default::default()
+    };
     for (i, e) in r.deploy_envelopes.iter().enumerate() {
         let p = format!("report.deploy_envelopes[{i}]");
         if out

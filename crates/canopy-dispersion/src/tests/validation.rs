@@ -83,7 +83,7 @@ fn missing_path_is_located() {
         (6, 11, "parameters[1].path")
     );
     assert!(
-        e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is not in the scenario; `apply: delta` needs an existing number"),
+        e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is an optional key the scenario does not set; `apply: delta` needs a number there"),
         "{e}"
     );
     // absolute may create a final key, but not an intermediate one

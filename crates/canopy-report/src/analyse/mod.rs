@@ -88,7 +88,7 @@ fn statistics(input: &Input, t: &Table) -> Result<Report, ReportError> {
     let deploys = deploys(input, t);
     let touchdown = touchdown(input, t);
     let onboard = onboard::onboard(t);
-    let sensitivity = sensitivity(t);
+    let (sensitivity, constant_outputs) = sensitivity(t);
     let convergence = convergence(t);
     t.finish()?;
     Ok(Report {
@@ -104,6 +104,7 @@ fn statistics(input: &Input, t: &Table) -> Result<Report, ReportError> {
         figures: Vec::new(),
         subset: None,
         onboard,
+        constant_outputs,
     })
 }
 
@@ -147,6 +148,7 @@ fn header(input: &Input, t: &Table) -> Header {
         },
         campaign_dir: input.campaign_dir.clone(),
         notes,
+        flat_planet: input.settings.flat_planet,
     }
 }
 

@@ -72,9 +72,92 @@ pub(super) fn recontact(t: &Table) -> Vec<PairReport> {
             relative_speed_mps: stats(&speed),
             contact_speed_mps: stats(&contact_speed),
             worst: t.extremes(&v, false, WORST),
+            after_event: (k > 0).then(|| after_event(t, mid)).flatten(),
+            constant_clearance: st::is_round_off_spread(&values),
         });
     }
     out
+}
+
+/// The event a pair's recontacts follow most often: in each recontacting run, the last event
+/// at or before its closest approach.
+fn after_event(t: &Table, pair: &str) -> Option<AfterEvent> {
+    let contact = t.pairs(
+        &format!("recontact.{pair}.min_clearance_m"),
+        &format!("recontact.{pair}.time_s"),
+    );
+    let rows: std::collections::HashMap<u64, f64> = contact
+        .iter()
+        .filter(|(_, c, _)| *c < 0.0)
+        .map(|(id, _, time)| (*id, *time))
+        .collect();
+    let events = names_between(t, "event.", ".time_s");
+    // per recontacting run: (event, delay) of the latest event not after the approach
+    let mut last: std::collections::HashMap<u64, (usize, f64)> = std::collections::HashMap::new();
+    for (e, name) in events.iter().enumerate() {
+        for (id, time) in t.values(&canopy_summary::columns::event_time(name)) {
+            let Some(approach) = rows.get(&id) else {
+                continue;
+            };
+            let delay = approach - time;
+            if delay >= 0.0 && last.get(&id).is_none_or(|(_, d)| delay < *d) {
+                last.insert(id, (e, delay));
+            }
+        }
+    }
+    let mut counts = vec![0u64; events.len()];
+    for (e, _) in last.values() {
+        counts[*e] += 1;
+    }
+    let (best, runs) = counts
+        .iter()
+        .enumerate()
+        .max_by_key(|(i, c)| (**c, std::cmp::Reverse(*i)))?;
+    if *runs == 0 {
+        return None;
+    }
+    let mut delays: Vec<f64> = last
+        .values()
+        .filter(|(e, _)| *e == best)
+        .map(|(_, d)| *d)
+        .collect();
+    delays.sort_by(f64::total_cmp);
+    Some(AfterEvent {
+        event: events[best].clone(),
+        runs: *runs,
+        median_delay_s: st::percentile(&delays, 50.0),
+    })
+}
+
+/// The sides of a deployment box that runs crossed, and by how much.
+fn envelope_sides(pts: &[(u64, f64, f64)], e: &canopy_summary::DeployEnvelope) -> Vec<EnvelopeSide> {
+    let sides = [
+        ("Mach above", e.mach[1], 1.0, true),
+        ("Mach below", e.mach[0], -1.0, true),
+        ("q above", e.dynamic_pressure_pa[1], 1.0, false),
+        ("q below", e.dynamic_pressure_pa[0], -1.0, false),
+    ];
+    sides
+        .iter()
+        .filter_map(|(side, bound, sign, mach)| {
+            let mut excess: Vec<f64> = pts
+                .iter()
+                .map(|p| sign * (if *mach { p.1 } else { p.2 } - bound))
+                .filter(|x| *x > 0.0)
+                .collect();
+            if excess.is_empty() {
+                return None;
+            }
+            excess.sort_by(f64::total_cmp);
+            Some(EnvelopeSide {
+                side: side.to_string(),
+                bound: *bound,
+                runs: excess.len() as u64,
+                max_excess: excess[excess.len() - 1],
+                median_excess: st::percentile(&excess, 50.0),
+            })
+        })
+        .collect()
 }
 
 /// A probability as a percentage with enough digits to be read.
@@ -142,6 +225,7 @@ pub(super) fn deploys(input: &Input, t: &Table) -> Vec<DeployReport> {
                         .collect();
                     let n = pts.len() as u64;
                     EnvelopeReport {
+                        sides: envelope_sides(&pts, e),
                         label: e.label.clone(),
                         mach: e.mach,
                         dynamic_pressure_pa: e.dynamic_pressure_pa,

@@ -216,13 +216,36 @@ fn rank_correlation(
 /// back in the others ([`SavedRanks`]; ranked again when the table is in memory). Memory is a
 /// block of held ranks and one input's, not (inputs + outputs) ranked columns. Every (input,
 /// output) pair is computed exactly as if all were held.
-pub(super) fn sensitivity(t: &Table) -> Vec<SensitivityReport> {
-    let outputs = sensitivity_outputs(t);
+/// Outputs (and inputs) whose spread is round-off are left out and the outputs returned as
+/// constant: ranks of round-off are noise, and a strong "correlation" of them means nothing.
+pub(super) fn sensitivity(t: &Table) -> (Vec<SensitivityReport>, Vec<ConstantOutput>) {
+    let mut constant = Vec::new();
+    let outputs: Vec<String> = sensitivity_outputs(t)
+        .into_iter()
+        .filter(|o| {
+            let v = t.finite(o);
+            if st::is_round_off_spread(&v) {
+                constant.push(ConstantOutput {
+                    value: v.iter().sum::<f64>() / v.len() as f64,
+                    unit: t.unit(o),
+                    column: o.clone(),
+                });
+                return false;
+            }
+            true
+        })
+        .collect();
     let inputs: Vec<String> = t
         .names()
         .filter(|n| n.starts_with("in.") && t.has(n))
+        .filter(|n| !st::is_round_off_spread(&t.finite(n)))
         .map(str::to_string)
         .collect();
+    (rank_all(t, outputs, &inputs), constant)
+}
+
+/// Spearman's rho of each input with each output, as [`sensitivity`] describes.
+fn rank_all(t: &Table, outputs: Vec<String>, inputs: &[String]) -> Vec<SensitivityReport> {
     let ok_rows = t.ok.iter().filter(|o| **o).count();
     let per_output = ok_rows * RANKED_BYTES_PER_RUN;
     let block = (t.limits.ranked_bytes / per_output.max(1)).clamp(1, outputs.len().max(1));

@@ -12,15 +12,41 @@ pub(crate) fn ellipse_levels() -> Vec<(String, f64)> {
     ]
 }
 
-fn ellipses(x: &[f64], y: &[f64]) -> Vec<EllipseReport> {
+/// Why points in the plane of `names` have no covariance ellipse, if they have none.
+pub(crate) fn no_ellipse(x: &[f64], y: &[f64], names: [&str; 2]) -> Option<String> {
     if x.len() < 3 {
-        return Vec::new();
+        return Some(format!(
+            "{} touchdown {} too few for an ellipse (3 are needed)",
+            x.len(),
+            if x.len() == 1 { "is" } else { "are" }
+        ));
     }
-    let (m, cov) = st::mean_cov2(x, y);
-    if !st::is_nondegenerate(cov) {
+    let constant: Vec<&str> = [(x, names[0]), (y, names[1])]
+        .iter()
+        .filter(|(v, _)| st::is_round_off_spread(v))
+        .map(|(_, n)| *n)
+        .collect();
+    match constant.as_slice() {
+        [a, b] => Some(format!(
+            "every run touches down at the same point ({a} and {b} vary by round-off only): no ellipse"
+        )),
+        [a] => Some(format!(
+            "{a} is the same in every run (a round-off spread), so the points lie on a line and have no ellipse"
+        )),
+        _ if !st::is_nondegenerate(st::mean_cov2(x, y).1) => Some(format!(
+            "{} and {} are perfectly correlated (the points lie on a line): no ellipse",
+            names[0], names[1]
+        )),
+        _ => None,
+    }
+}
+
+fn ellipses(x: &[f64], y: &[f64]) -> Vec<EllipseReport> {
+    if no_ellipse(x, y, ["x", "y"]).is_some() {
         // a constant or perfectly correlated coordinate: no ellipse to draw or count in
         return Vec::new();
     }
+    let (m, cov) = st::mean_cov2(x, y);
     ellipse_levels()
         .into_iter()
         .map(|(label, k)| {
@@ -95,14 +121,16 @@ pub(super) fn touchdown(input: &Input, t: &Table) -> Vec<TouchdownReport> {
                                 of: miss.len(),
                             })
                             .collect(),
-                        inside_99: st::is_nondegenerate(cov).then(|| {
+                        inside_99: no_ellipse(&dr, &cr, ["x", "y"]).is_none().then(|| {
                             st::mahalanobis2([tg.downrange_m, tg.crossrange_m], m, cov) <= k99 * k99
                         }),
                     })
                 }
                 _ => None,
             };
+            let flat = input.settings.flat_planet;
             TouchdownReport {
+                no_ellipse: no_ellipse(&dr, &cr, ["downrange", "crossrange"]),
                 n: t.finite(&c("speed_mps")).len(),
                 speed_mps: stats(&t.finite(&c("speed_mps"))),
                 downrange_m: stats(&dr),
@@ -110,7 +138,8 @@ pub(super) fn touchdown(input: &Input, t: &Table) -> Vec<TouchdownReport> {
                 latitude_deg: stats(&lat),
                 longitude_deg: stats(&lon),
                 ellipses_m: ellipses(&dr, &cr),
-                ellipses_deg: ellipses(&lon, &lat),
+                // a flat planet's latitude and longitude are a projection of x/y, not a place
+                ellipses_deg: if flat { Vec::new() } else { ellipses(&lon, &lat) },
                 target,
                 body,
             }

@@ -137,7 +137,7 @@ pub(crate) fn draw(
             .target
             .as_ref()
             .filter(|_| primary.as_deref() == Some(td.body.as_str()));
-        spread::touchdown(&mut w, &t, td, target)?;
+        spread::touchdown(&mut w, &t, td, target, report.header.flat_planet)?;
     }
     for s in &report.sensitivity {
         trends::sensitivity(&mut w, s)?;

@@ -60,15 +60,22 @@ pub(super) fn touchdown(
     t: &Table,
     td: &TouchdownReport,
     target: Option<&Target>,
+    flat_planet: bool,
 ) -> Result<(), ReportError> {
     let c = |s: &str| format!("touchdown.{}.{s}", td.body);
+    // metres for a scatter within a kilometre of the origin, else kilometres
+    let reach = [&td.downrange_m, &td.crossrange_m]
+        .iter()
+        .map(|s| s.min.abs().max(s.max.abs()))
+        .fold(0.0, f64::max);
+    let (local_scale, local_unit) = if reach < 1000.0 { (1.0, "m") } else { (1e-3, "km") };
     for (frame, xc, yc, scale, unit, xl, yl) in [
         (
             "local",
             c("downrange_m"),
             c("crossrange_m"),
-            1e-3,
-            "km",
+            local_scale,
+            local_unit,
             "downrange",
             "crossrange",
         ),
@@ -82,6 +89,10 @@ pub(super) fn touchdown(
             "latitude",
         ),
     ] {
+        // a flat planet's latitude and longitude are only a projection of the plane
+        if frame == "latlon" && flat_planet {
+            continue;
+        }
         let pts = t.pairs(&xc, &yc);
         if pts.len() < 3 {
             continue;
@@ -89,7 +100,12 @@ pub(super) fn touchdown(
         let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.1 * scale, p.2 * scale)).unzip();
         let (m, cov) = st::mean_cov2(&x, &y);
         let mut series = vec![scatter("touchdown", &x, &y)];
-        if st::is_nondegenerate(cov) {
+        let drawn = if frame == "local" {
+            td.no_ellipse.is_none()
+        } else {
+            st::is_nondegenerate(cov)
+        };
+        if drawn {
             for (label, k) in ellipse_levels() {
                 let (ex, ey) = st::Ellipse::new(m, cov, k).outline(120);
                 series.push(Series::line(&format!("{label} ellipse"), ex, ey));
@@ -135,7 +151,11 @@ pub(super) fn touchdown(
             &chart,
             &format!("touchdown-{}-{frame}", td.body),
             "touchdown",
-            format!("{} touchdown points in {what}, with the 1-, 2-, 3-sigma and 99 % ellipses of the sample covariance.", td.body),
+            if drawn {
+                format!("{} touchdown points in {what}, with the 1-, 2-, 3-sigma and 99 % ellipses of the sample covariance.", td.body)
+            } else {
+                format!("{} touchdown points in {what} (no ellipse: the points have no two-dimensional spread).", td.body)
+            },
         )?;
     }
     Ok(())

@@ -94,7 +94,11 @@ h1{font-size:1.7em}h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-to
 table{border-collapse:collapse;margin:1em 0;font-size:.88em;display:block;overflow-x:auto}\
 th,td{border:1px solid #d0d0d0;padding:.25em .55em;text-align:left;vertical-align:top}th{background:#f2f2f4}\
 tr:nth-child(even) td{background:#fafafa}code{font-size:.92em;background:#f2f2f4;padding:0 .2em;border-radius:3px}\
-figure{margin:1.5em 0}figure img{max-width:100%;height:auto;border:1px solid #e4e4e4}figcaption{font-size:.9em;color:#444}";
+figure{margin:1.5em 0}figure img{max-width:100%;height:auto;border:1px solid #e4e4e4}figcaption{font-size:.9em;color:#444}\
+section.verdict{border:2px solid #b8b8c0;border-radius:8px;padding:.1em 1em .4em;margin:.6em 0 1.2em;background:#fbfbfd;font-size:.92em;line-height:1.3}\
+section.verdict h2{margin-top:.4em;font-size:1.3em}section.verdict h3{margin:.6em 0 .2em;font-size:1.05em}section.verdict p{margin:.3em 0}\
+section.verdict table{font-size:.84em;margin:.3em 0}section.verdict td,section.verdict th{padding:.1em .45em}section.verdict ul{margin:.2em 0;padding-left:1.3em}\
+details{margin:.8em 0}summary{cursor:pointer;font-weight:600}body>h1{margin:.3em 0 .2em}";
 
 /// A heading of level `level` (1 to 6; deeper levels are shown as 6).
 fn heading(level: u8, text: &str, id: &str) -> Markup {
@@ -121,6 +125,13 @@ fn block(b: &Block, figures: &HashMap<&str, String>) -> Markup {
                 }
                 tbody { @for r in rows { tr { @for c in r { td { (Rich(c)) } } } } }
             },
+            Block::Card(id, inner) => section id=(id) class="verdict" {
+                @for b in inner { (block(b, figures)) }
+            },
+            Block::Fold(summary, inner) => details {
+                summary { (Rich(summary)) }
+                @for b in inner { (block(b, figures)) }
+            },
             Block::Figure(stem, caption) => figure id={ "fig-" (stem) } {
                 img
                     src={ "data:image/png;base64," (figures[stem.as_str()]) }
@@ -144,7 +155,11 @@ pub(crate) fn html(doc: &[Block], figures: &Path) -> std::io::Result<String> {
         _ => None,
     });
     let mut embedded = HashMap::new();
+    let mut all = Vec::new();
     for b in doc {
+        b.walk(&mut all);
+    }
+    for b in all {
         if let Block::Figure(stem, _) = b {
             let png = std::fs::read(figures.join(format!("{stem}.png")))?;
             let data = base64::engine::general_purpose::STANDARD.encode(png);

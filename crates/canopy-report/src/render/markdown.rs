@@ -29,8 +29,18 @@ fn md_text(s: &str) -> String {
 /// Renders the document as Markdown, figures as links to `figures/`.
 pub(crate) fn markdown(doc: &[Block]) -> String {
     let mut o = String::new();
+    blocks(doc, &mut o);
+    o
+}
+
+fn blocks(doc: &[Block], o: &mut String) {
     for b in doc {
         match b {
+            Block::Card(_, inner) => blocks(inner, o),
+            Block::Fold(summary, inner) => {
+                let _ = writeln!(o, "**{}**\n", md_text(summary));
+                blocks(inner, o);
+            }
             Block::Heading(l, t, _) => {
                 let _ = writeln!(o, "{} {}\n", "#".repeat(*l as usize), md_text(t));
             }
@@ -67,5 +77,4 @@ pub(crate) fn markdown(doc: &[Block]) -> String {
             }
         }
     }
-    o
 }

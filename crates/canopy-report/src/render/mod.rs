@@ -12,6 +12,7 @@ mod outcomes;
 mod overview;
 mod spread;
 mod subset;
+mod verdict;
 
 pub(crate) use html::html;
 pub(crate) use markdown::markdown;
@@ -31,6 +32,44 @@ pub(crate) enum Block {
     Table(Vec<String>, Vec<Vec<String>>),
     /// A figure by stem, with caption.
     Figure(String, String),
+    /// The verdict card: a section (its id) that a reader sees first, whole, on one screen.
+    Card(String, Vec<Block>),
+    /// Blocks folded away under a one-line summary (closed, and so not printed, in the HTML
+    /// page; under a bold line in the Markdown).
+    Fold(String, Vec<Block>),
+}
+
+impl Block {
+    /// This block and every block inside it, depth first.
+    pub(crate) fn walk<'a>(&'a self, out: &mut Vec<&'a Block>) {
+        out.push(self);
+        if let Block::Card(_, inner) | Block::Fold(_, inner) = self {
+            for b in inner {
+                b.walk(out);
+            }
+        }
+    }
+}
+
+/// "1 run", "2 runs": a count with its noun, singular or plural (`plural` for irregular ones).
+pub(crate) fn count(n: impl Into<u64>, singular: &str, plural: &str) -> String {
+    let n = n.into();
+    if n == 1 {
+        format!("1 {singular}")
+    } else {
+        format!("{n} {plural}")
+    }
+}
+
+/// A length in m (under a kilometre) or km, with the unit: `12.3 m`, `4.56 km`.
+pub(crate) fn length(v_m: f64) -> String {
+    if !v_m.is_finite() {
+        "n/a".into()
+    } else if v_m.abs() < 1000.0 {
+        format!("{} m", num(v_m))
+    } else {
+        format!("{} km", num(v_m / 1e3))
+    }
 }
 
 /// Significant-figure formatting without exponent noise for the usual magnitudes.
@@ -54,15 +93,6 @@ pub(crate) fn num(v: f64) -> String {
 fn format_kilonewtons(v: f64) -> String {
     if v.is_finite() {
         format!("{:.1}", v / 1e3)
-    } else {
-        "n/a".into()
-    }
-}
-
-/// Metres as kilometres with two decimals (`n/a` when not finite).
-fn format_kilometres(v: f64) -> String {
-    if v.is_finite() {
-        format!("{:.2}", v / 1e3)
     } else {
         "n/a".into()
     }
@@ -166,14 +196,18 @@ fn headlines(r: &Report) -> Vec<String> {
             .filter(|p| p.clearance_m.min.is_finite())
             .min_by(|a, b| a.clearance_m.min.total_cmp(&b.clearance_m.min));
         let runs = if n_min == n_max {
-            format!("{n_max} runs")
+            count(n_max, "run", "runs")
         } else {
             format!("{n_min}-{n_max} runs")
         };
+        let pairs = match (observed.len(), hit.is_empty()) {
+            (1, true) => "the one watched pair".to_string(),
+            (1, false) => "the one other watched pair".to_string(),
+            (n, true) => format!("all {n} watched pairs"),
+            (n, false) => format!("the other {n} watched pairs"),
+        };
         out.push(format!(
-            "Recontact, {} {} watched pairs: none in {runs}, each below {} at 95 % confidence{}.",
-            if hit.is_empty() { "all" } else { "the other" },
-            observed.len(),
+            "Recontact, {pairs}: none in {runs}, each below {} at 95 % confidence{}.",
             pct(bound),
             closest.map_or(String::new(), |p| format!(
                 "; closest of them {} / {} at {} m",
@@ -234,28 +268,31 @@ fn headlines(r: &Report) -> Vec<String> {
         }
         out.push(s + ".");
     }
-    let primary = r
-        .touchdown
-        .iter()
-        .find(|t| t.target.is_some())
-        .or(r.touchdown.first());
-    if let Some((t, e)) = primary.and_then(|t| {
-        t.ellipses_m
-            .iter()
-            .find(|e| e.label == "99 %")
-            .map(|e| (t, e))
-    }) {
+    if let Some(t) = verdict::primary(r) {
+        let scatter = match (t.ellipses_m.iter().find(|e| e.label == "99 %"), &t.no_ellipse) {
+            (Some(e), _) => format!(
+                "99 % ellipse {} x {} (semi-axes)",
+                length(e.semi_major),
+                length(e.semi_minor)
+            ),
+            (None, why) => format!(
+                "downrange mean {}, std {}{}",
+                length(t.downrange_m.mean),
+                length(t.downrange_m.std),
+                why.as_ref().map_or(String::new(), |w| format!("; {w}"))
+            ),
+        };
         out.push(format!(
-            "{} touchdown: 99 % ellipse {} x {} km (semi-axes); impact speed p99 {} m/s{}.",
+            "{} touchdown: {scatter}; impact speed p99 {} m/s{}.",
             t.body,
-            format_kilometres(e.semi_major),
-            format_kilometres(e.semi_minor),
             num(t.speed_mps.p99),
             t.target.as_ref().map_or(String::new(), |g| format!(
-                "; mean {} km from the target",
-                format_kilometres(g.mean_miss_m)
+                "; mean {} from the target",
+                length(g.mean_miss_m)
             ))
         ));
+    } else {
+        out.push("Touchdown: no body touched down in any ok run.".into());
     }
     out
 }
@@ -276,5 +313,6 @@ pub(crate) fn document(r: &Report) -> Vec<Block> {
     spread::onboard(r, &mut d);
     spread::sensitivity(r, &mut d);
     spread::convergence(r, &mut d);
+    overview::provenance(r, &mut d);
     d
 }

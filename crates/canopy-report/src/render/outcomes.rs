@@ -68,11 +68,14 @@ pub(super) fn recontact(r: &Report, d: &mut Vec<Block>) {
             .to_vec(),
             rows,
         ));
-        d.push(Block::List(
-            r.recontact
-                .iter()
-                .map(|p| format!("{} / {}: {}.", p.a, p.b, p.statement))
-                .collect(),
+        d.push(Block::Fold(
+            "Each pair in words".into(),
+            vec![Block::List(
+                r.recontact
+                    .iter()
+                    .map(|p| format!("{} / {}: {}.", p.a, p.b, p.statement))
+                    .collect(),
+            )],
         ));
         d.push(Block::Heading(
             3,
@@ -195,9 +198,9 @@ pub(super) fn deployment(r: &Report, d: &mut Vec<Block>) {
                 &num,
             ));
             rows.push(stat_row(
-                &format!("{} altitude (km)", x.body),
+                &format!("{} altitude", x.body),
                 &x.altitude_m,
-                &format_kilometres,
+                &length,
             ));
             rows.push(stat_row(&format!("{} time (s)", x.body), &x.time_s, &num));
         }

@@ -3,7 +3,7 @@
 use super::subset::is_key;
 use super::*;
 
-/// Title, provenance table, notes, contents and headlines.
+/// Title, the verdict card, notes, contents and headlines.
 pub(super) fn header(r: &Report, d: &mut Vec<Block>) {
     let h = &r.header;
     let title = if h.scenario.is_empty() {
@@ -12,6 +12,41 @@ pub(super) fn header(r: &Report, d: &mut Vec<Block>) {
         format!("canopy campaign report: {}", h.scenario)
     };
     d.push(Block::Heading(1, title, "top".into()));
+    super::verdict::card(r, d);
+    if !h.notes.is_empty() {
+        d.push(Block::List(
+            h.notes.iter().map(|n| format!("Note: {n}")).collect(),
+        ));
+    }
+    let mut contents = Vec::new();
+    if r.figures.iter().any(is_key) {
+        contents.push("[Figures](#figures)".to_string());
+    }
+    if r.subset.is_some() {
+        contents.push("[Rare event: subset simulation](#subset)".to_string());
+    }
+    contents.extend([
+        "[Requirements](#requirements)".to_string(),
+        format!("[Failed runs](#failed-runs) ({})", r.failed_runs.len()),
+        "[Recontact](#recontact)".into(),
+        "[Loads](#loads)".into(),
+        "[Deployment](#deployment)".into(),
+        "[Touchdown](#touchdown)".into(),
+        "[Sensitivity](#sensitivity)".into(),
+        "[Convergence](#convergence)".into(),
+        "[Method](#method)".into(),
+        "[Provenance](#provenance)".into(),
+    ]);
+    d.push(Block::List(contents));
+    d.push(Block::Heading(2, "Headlines".into(), "headlines".into()));
+    d.push(Block::List(headlines(r)));
+}
+
+/// Where the campaign came from: its inputs and their hashes, seed, builds and dates (at the
+/// end of the page: a reviewer checks it, a reader starts from the verdict).
+pub(super) fn provenance(r: &Report, d: &mut Vec<Block>) {
+    let h = &r.header;
+    d.push(Block::Heading(2, "Provenance".into(), "provenance".into()));
     let covered = match h.campaign_runs {
         Some(total) if h.partial => format!("{} of {total} (partial campaign)", h.runs_covered),
         Some(total) => format!("{} of {total}", h.runs_covered),
@@ -65,33 +100,8 @@ pub(super) fn header(r: &Report, d: &mut Vec<Block>) {
         vec!["report written".into(), h.generated_utc.clone()],
         vec!["campaign directory".into(), code(&h.campaign_dir)],
     ];
+    d.push(Block::Para("The campaign directory holds its own copy of these inputs (`inputs/`), which `check`, `replay` and `report` read.".into()));
     d.push(Block::Table(vec!["".into(), "".into()], rows));
-    if !h.notes.is_empty() {
-        d.push(Block::List(
-            h.notes.iter().map(|n| format!("Note: {n}")).collect(),
-        ));
-    }
-    let mut contents = Vec::new();
-    if r.figures.iter().any(is_key) {
-        contents.push("[Figures](#figures)".to_string());
-    }
-    if r.subset.is_some() {
-        contents.push("[Rare event: subset simulation](#subset)".to_string());
-    }
-    contents.extend([
-        "[Requirements](#requirements)".to_string(),
-        format!("[Failed runs](#failed-runs) ({})", r.failed_runs.len()),
-        "[Recontact](#recontact)".into(),
-        "[Loads](#loads)".into(),
-        "[Deployment](#deployment)".into(),
-        "[Touchdown](#touchdown)".into(),
-        "[Sensitivity](#sensitivity)".into(),
-        "[Convergence](#convergence)".into(),
-        "[Method](#method)".into(),
-    ]);
-    d.push(Block::List(contents));
-    d.push(Block::Heading(2, "Headlines".into(), "headlines".into()));
-    d.push(Block::List(headlines(r)));
 }
 
 /// The requirements section.

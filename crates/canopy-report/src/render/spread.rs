@@ -2,112 +2,116 @@
 
 use super::*;
 
-/// The touchdown section.
+/// The touchdown section: the primary body first (its table row, ellipses, target and
+/// figures), the other bodies folded away below it.
 pub(super) fn touchdown(r: &Report, d: &mut Vec<Block>) {
     d.push(Block::Heading(2, "Touchdown".into(), "touchdown".into()));
-    if r.touchdown.is_empty() {
+    let Some(primary) = super::verdict::primary(r) else {
         d.push(Block::Para("No body touched down in any ok run.".into()));
+        return;
+    };
+    if r.header.flat_planet {
+        d.push(Block::Para("A flat planet: touchdown points are downrange and crossrange in the ground plane (no latitude or longitude).".into()));
+    }
+    let others: Vec<&TouchdownReport> = r
+        .touchdown
+        .iter()
+        .filter(|t| t.body != primary.body)
+        .collect();
+    touchdown_body(r, primary, d);
+    if !others.is_empty() {
+        let mut folded = Vec::new();
+        for t in &others {
+            folded.push(Block::Heading(3, t.body.clone(), format!("touchdown-{}", t.body)));
+            touchdown_body(r, t, &mut folded);
+        }
+        d.push(Block::Fold(
+            format!(
+                "The other {}: {}",
+                count(others.len() as u64, "body", "bodies"),
+                others.iter().map(|t| t.body.as_str()).collect::<Vec<_>>().join(", ")
+            ),
+            folded,
+        ));
+    }
+}
+
+/// One body's touchdown: speed and scatter, ellipses (or why none), target, its figures.
+fn touchdown_body(r: &Report, t: &TouchdownReport, d: &mut Vec<Block>) {
+    d.push(Block::Table(
+        ["body", "runs", "speed mean", "speed p99", "speed max", "downrange mean", "downrange std", "crossrange mean", "crossrange std"]
+            .map(String::from)
+            .to_vec(),
+        vec![vec![
+            t.body.clone(),
+            t.n.to_string(),
+            format!("{} m/s", num(t.speed_mps.mean)),
+            format!("{} m/s", num(t.speed_mps.p99)),
+            format!("{} m/s", num(t.speed_mps.max)),
+            length(t.downrange_m.mean),
+            length(t.downrange_m.std),
+            length(t.crossrange_m.mean),
+            length(t.crossrange_m.std),
+        ]],
+    ));
+    if let Some(why) = &t.no_ellipse {
+        d.push(Block::Para(format!("No covariance ellipse for {}: {why}.", t.body)));
     } else {
-        let rows = r
-            .touchdown
+        d.push(Block::Para("Ellipses of the sample covariance about the mean in the downrange/crossrange plane: k-sigma means Mahalanobis radius k (a bivariate normal puts 39.3 %, 86.5 % and 98.9 % inside 1, 2 and 3 sigma); the 99 % ellipse has k = 3.035. \"Contained\" is the fraction of runs actually inside, a check on normality.".into()));
+        let rows = t
+            .ellipses_m
             .iter()
-            .map(|t| {
+            .map(|e| {
                 vec![
-                    t.body.clone(),
-                    t.n.to_string(),
-                    num(t.speed_mps.mean),
-                    num(t.speed_mps.p99),
-                    num(t.speed_mps.max),
-                    format_kilometres(t.downrange_m.mean),
-                    format_kilometres(t.downrange_m.std),
-                    format_kilometres(t.crossrange_m.mean),
-                    format_kilometres(t.crossrange_m.std),
+                    e.label.clone(),
+                    pct(e.probability),
+                    length(e.semi_major),
+                    length(e.semi_minor),
+                    format!("{:.1}", e.angle_deg),
+                    pct(e.contained),
                 ]
             })
             .collect();
         d.push(Block::Table(
-            [
-                "body",
-                "runs",
-                "speed mean (m/s)",
-                "speed p99 (m/s)",
-                "speed max (m/s)",
-                "downrange mean (km)",
-                "downrange std (km)",
-                "crossrange mean (km)",
-                "crossrange std (km)",
-            ]
-            .map(String::from)
-            .to_vec(),
+            ["ellipse", "normal probability", "semi-major", "semi-minor", "major axis from downrange (deg)", "contained"]
+                .map(String::from)
+                .to_vec(),
             rows,
         ));
-        d.push(Block::Heading(3, "Ellipses".into(), "ellipses".into()));
-        d.push(Block::Para("Ellipses of the sample covariance about the mean in the downrange/crossrange plane: k-sigma means Mahalanobis radius k (a bivariate normal puts 39.3 %, 86.5 % and 98.9 % inside 1, 2 and 3 sigma); the 99 % ellipse has k = 3.035. \"Contained\" is the fraction of runs actually inside, a check on normality.".into()));
-        let rows = r
-            .touchdown
-            .iter()
-            .flat_map(|t| {
-                t.ellipses_m.iter().map(move |e| {
-                    vec![
-                        t.body.clone(),
-                        e.label.clone(),
-                        pct(e.probability),
-                        format_kilometres(e.semi_major),
-                        format_kilometres(e.semi_minor),
-                        format!("{:.1}", e.angle_deg),
-                        pct(e.contained),
-                    ]
-                })
-            })
-            .collect();
-        d.push(Block::Table(
-            [
-                "body",
-                "ellipse",
-                "normal probability",
-                "semi-major (km)",
-                "semi-minor (km)",
-                "major axis from downrange (deg)",
-                "contained",
-            ]
-            .map(String::from)
-            .to_vec(),
-            rows,
-        ));
-        for t in &r.touchdown {
-            if let Some(g) = &t.target {
-                let within = g
-                    .within
-                    .iter()
-                    .map(|w| {
-                        format!(
-                            "{} of {} within {} km",
-                            w.runs,
-                            w.of,
-                            format_kilometres(w.radius_m)
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", ");
-                d.push(Block::Para(format!(
-                    "{} against the target (lat {:.5} deg, lon {:.5} deg): the mean touchdown is {} km from it; the median miss is {} km, the 90th-percentile miss {} km and the 99th-percentile miss {} km ({within}); the target lies {} the 99 % ellipse.",
-                    t.body,
-                    g.latitude_deg,
-                    g.longitude_deg,
-                    format_kilometres(g.mean_miss_m),
-                    format_kilometres(g.median_miss_m),
-                    format_kilometres(g.p90_miss_m),
-                    format_kilometres(g.p99_miss_m),
-                    match g.inside_99 {
-                        Some(true) => "inside",
-                        Some(false) => "outside",
-                        None => "not comparable with (the points have no ellipse)",
-                    }
-                )));
-            }
-        }
-        d.extend(figures_of(r, "touchdown"));
     }
+    if let Some(g) = &t.target {
+        let within = g
+            .within
+            .iter()
+            .map(|w| format!("{} of {} within {}", w.runs, w.of, length(w.radius_m)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let place = if r.header.flat_planet {
+            format!("at downrange {}, crossrange {}", length(g.downrange_m), length(g.crossrange_m))
+        } else {
+            format!("lat {:.5} deg, lon {:.5} deg", g.latitude_deg, g.longitude_deg)
+        };
+        d.push(Block::Para(format!(
+            "{} against the target ({place}): the mean touchdown is {} from it; the median miss is {}, the 90th-percentile miss {} and the 99th-percentile miss {} ({within}); the target lies {} the 99 % ellipse.",
+            t.body,
+            length(g.mean_miss_m),
+            length(g.median_miss_m),
+            length(g.p90_miss_m),
+            length(g.p99_miss_m),
+            match g.inside_99 {
+                Some(true) => "inside",
+                Some(false) => "outside",
+                None => "not comparable with (the points have no ellipse)",
+            }
+        )));
+    }
+    let stem = format!("touchdown-{}-", t.body);
+    d.extend(
+        r.figures
+            .iter()
+            .filter(|f| f.section == "touchdown" && f.stem.starts_with(&stem) && !subset::is_key(f))
+            .map(|f| Block::Figure(f.stem.clone(), f.caption.clone())),
+    );
 }
 
 /// The onboard-decisions section: guidance reversals, the chosen separation altitude, backup
@@ -173,7 +177,11 @@ pub(super) fn sensitivity(r: &Report, d: &mut Vec<Block>) {
         "Sensitivity".into(),
         "sensitivity".into(),
     ));
-    if r.sensitivity.is_empty() {
+    if r.sensitivity.is_empty() && !r.constant_outputs.is_empty() {
+        d.push(Block::Para(
+            "No output varies beyond round-off, so there is nothing to rank.".into(),
+        ));
+    } else if r.sensitivity.is_empty() {
         d.push(Block::Para(
             "No dispersed input varies (a nominal campaign), so there is nothing to rank.".into(),
         ));
@@ -203,7 +211,28 @@ pub(super) fn sensitivity(r: &Report, d: &mut Vec<Block>) {
                 .to_vec(),
             rows,
         ));
-        d.extend(figures_of(r, "sensitivity"));
+        fold_figures(r, "sensitivity", d);
+    }
+    if !r.constant_outputs.is_empty() {
+        d.push(Block::Para(format!(
+            "Constant, so not ranked: {} (spread at round-off over the ok runs; a correlation of round-off would rank noise).",
+            r.constant_outputs
+                .iter()
+                .map(|c| format!("{} = {}", code(&c.column), super::verdict::with_unit(c.value, &c.unit)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+}
+
+/// A section's figures folded away under one line (they are many: one per output).
+fn fold_figures(r: &Report, section: &str, d: &mut Vec<Block>) {
+    let figures: Vec<Block> = figures_of(r, section).collect();
+    if !figures.is_empty() {
+        d.push(Block::Fold(
+            format!("{} ({})", count(figures.len() as u64, "figure", "figures"), section),
+            figures,
+        ));
     }
 }
 
@@ -261,7 +290,7 @@ pub(super) fn convergence(r: &Report, d: &mut Vec<Block>) {
         .to_vec(),
         rows,
     ));
-    d.extend(figures_of(r, "convergence"));
+    fold_figures(r, "convergence", d);
 
     d.push(Block::Heading(2, "Method".into(), "method".into()));
     d.push(Block::List(vec![

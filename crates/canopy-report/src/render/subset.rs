@@ -10,7 +10,9 @@ pub(super) fn is_key(f: &Figure) -> bool {
         || (f.section == "recontact" && f.stem.ends_with("-cdf"))
 }
 
-/// The key figures, in the order an analyst looks: touchdown, loads, clearances.
+/// The key figures, in the order an analyst looks: the primary body's touchdown and the
+/// highest line load open; the other bodies' touchdowns, the other lines' loads and the
+/// clearances folded away below them.
 pub(super) fn key_figures(r: &Report, d: &mut Vec<Block>) {
     let key: Vec<&Figure> = r.figures.iter().filter(|f| is_key(f)).collect();
     if key.is_empty() {
@@ -18,11 +20,36 @@ pub(super) fn key_figures(r: &Report, d: &mut Vec<Block>) {
     }
     d.push(Block::Heading(2, "Figures".into(), "figures".into()));
     d.push(Block::Para(
-        "Touchdown against the target, line loads against their limits, clearances against contact; the tables follow below.".into(),
+        "The primary body's touchdown against the target and the highest line load against its limit; the others fold away below; the tables follow.".into(),
     ));
-    for section in ["touchdown", "loads", "recontact"] {
-        for f in key.iter().filter(|f| f.section == section) {
-            d.push(Block::Figure(f.stem.clone(), f.caption.clone()));
+    let primary = super::verdict::primary(r).map(|t| format!("touchdown-{}-", t.body));
+    let worst = r
+        .loads
+        .iter()
+        .filter(|l| l.peak_n.max.is_finite())
+        .max_by(|a, b| a.peak_n.max.total_cmp(&b.peak_n.max))
+        .map(|l| format!("loads-{}-cdf", l.line));
+    let open = |f: &Figure| {
+        primary.as_ref().is_some_and(|p| f.stem.starts_with(p)) || worst.as_deref() == Some(&f.stem)
+    };
+    for f in key.iter().filter(|f| open(f)) {
+        d.push(Block::Figure(f.stem.clone(), f.caption.clone()));
+    }
+    for (section, what) in [
+        ("touchdown", "the other bodies' touchdowns"),
+        ("loads", "the other lines' loads"),
+        ("recontact", "clearances"),
+    ] {
+        let rest: Vec<Block> = key
+            .iter()
+            .filter(|f| f.section == section && !open(f))
+            .map(|f| Block::Figure(f.stem.clone(), f.caption.clone()))
+            .collect();
+        if !rest.is_empty() {
+            d.push(Block::Fold(
+                format!("{}: {what}", count(rest.len() as u64, "figure", "figures")),
+                rest,
+            ));
         }
     }
 }
