@@ -1,7 +1,7 @@
 //! Fault injection: each numerical failure kind, crafted in `tests/data/failures/`, run as a
 //! campaign through the CLI. Every run becomes a `failed` row whose reason names the kind, the
-//! simulated time, the last event and the body and quantity at fault; the campaign itself
-//! succeeds; and `canopy replay` of a failed run fails again with the same reason (bit for bit,
+//! simulated time, the last event and the body and quantity at fault; the campaign goes on to
+//! its end and then exits 5 (it finished with failed runs); and `canopy replay` of a failed run fails again with the same reason (bit for bit,
 //! except the wall-clock kind, which depends on the machine and is rerun under the same limit).
 
 use super::{canopy_cmd, scratch};
@@ -84,9 +84,10 @@ fn every_failure_kind_becomes_a_failed_row_that_replay_reproduces() {
             .arg(&dir)
             .output()
             .unwrap();
-        assert!(
-            r.status.success(),
-            "{stem}: a campaign of failing runs must itself succeed: {}",
+        assert_eq!(
+            r.status.code(),
+            Some(5),
+            "{stem}: a campaign of failing runs finishes, then exits 5: {}",
             String::from_utf8_lossy(&r.stderr)
         );
         let m: serde_json::Value =

@@ -1,5 +1,6 @@
 //! Dispersed campaigns: thread-count independence, replay, failed runs, the CLI.
 
+mod advice;
 mod failures;
 mod first_use;
 mod output_faults;
@@ -9,6 +10,7 @@ mod provenance;
 mod root_only;
 mod slurm_scripts;
 mod subset;
+mod travels;
 
 use crate::scenario::repo;
 use canopy_campaign::{Campaign, Settings};

@@ -87,6 +87,9 @@ def main(campaign_dir: str, n: int) -> None:
         path = scenario if i == 0 else os.path.join(folder, f["path"])
         digest = hashlib.sha256(open(path, "rb").read()).hexdigest()
         assert digest == f["sha256"], f"{path}: SHA-256 differs from the manifest"
+        # the campaign directory's own copy, which check, replay and report read
+        stored = os.path.join(sys.argv[1], f["stored"])
+        assert hashlib.sha256(open(stored, "rb").read()).hexdigest() == f["sha256"], f"{stored}: the stored copy differs"
         listing += f"{digest}  {f['path']}\n"
     assert [f["path"] for f in manifest["scenario_inputs"][1:]] == sorted(f["path"] for f in manifest["scenario_inputs"][1:])
     assert meta[b"canopy.scenario_inputs"] == listing.encode(), "input listing differs"

@@ -151,7 +151,13 @@ fn report_of_a_campaign_with_failed_runs_is_complete_and_self_contained() {
             "{html_heading} not in index.html"
         );
     }
-    assert!(stdout.contains("payload / chute"), "{stdout}");
+    // the console says the recontact verdict in one line; the pairs are in the files
+    assert!(
+        stdout.contains("recontact: the one watched pair recontacts in no run"),
+        "{stdout}"
+    );
+    assert!(stdout.lines().count() <= 12, "{stdout}");
+    assert!(md.contains("payload / chute"), "{md}");
 }
 
 #[test]

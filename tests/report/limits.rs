@@ -127,7 +127,21 @@ fn an_empty_ellipse_table_says_why_and_lengths_are_metres_under_a_kilometre() {
     // a flat planet has no latitude/longitude map
     assert!(!dir.join("figures/touchdown-lander-latlon.png").exists());
     assert!(dir.join("figures/touchdown-lander-local.png").exists());
-    assert!(!md.contains("lat "), "{md}");
+    assert!(
+        md.contains("A flat planet: touchdown points are downrange and crossrange in the ground plane"),
+        "{md}"
+    );
+    // the page opens on the verdict card, and provenance is its last section
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let body = &html[html.find("<body>").unwrap()..];
+    let after_title = &body[body.find("</h1>").unwrap() + 5..];
+    assert!(
+        after_title.trim_start().starts_with("<section id=\"verdict\" class=\"verdict\"><h2 id=\"verdict-title\">Verdict</h2>"),
+        "{}",
+        &after_title[..200.min(after_title.len())]
+    );
+    let last_h2 = body.rfind("<h2 ").unwrap();
+    assert!(body[last_h2..].starts_with("<h2 id=\"provenance\">"), "{}", &body[last_h2..last_h2 + 40]);
     // and a round planet keeps it
     let (_tmp2, round) = scratch("round");
     canopy_report::write(&input(&t, &meta, false), &round).unwrap();

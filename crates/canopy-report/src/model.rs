@@ -30,12 +30,12 @@ pub struct Report {
     pub subset: Option<SubsetSection>,
     /// Guidance and staging decisions (None when the campaign records none).
     pub onboard: Option<OnboardReport>,
-    /// Outputs the sensitivity analysis left out because they do not vary beyond round-off
+    /// Outputs the sensitivity analysis left out because they do not vary beyond numerical noise
     /// (a correlation of them would rank noise).
     pub constant_outputs: Vec<ConstantOutput>,
 }
 
-/// An output whose spread over the ok runs is round-off: reported as its value, never
+/// An output whose spread over the ok runs is numerical noise: reported as its value, never
 /// correlated.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConstantOutput {
@@ -240,7 +240,7 @@ pub struct PairReport {
     /// For a pair that recontacts: the event the recontacts follow most often (the last event
     /// before the closest approach), in how many of them, and the median time after it, s.
     pub after_event: Option<AfterEvent>,
-    /// Whether the clearance is the same in every run (spread at round-off): the depth is then
+    /// Whether the clearance is the same in every run (its spread numerical noise): the depth is then
     /// set by the two shapes, not by the dispersions.
     pub constant_clearance: bool,
 }

@@ -376,16 +376,17 @@ impl Ellipse {
     }
 }
 
-/// Relative spread at or below which a sample is constant, its spread round-off: a billionth of
-/// its magnitude (or of 1 in its SI unit, for values near zero). Doubles carry about 16
-/// significant digits and a simulation's sum of thousands of steps loses a few; dispersed
-/// inputs move outputs by far more than this.
-pub const ROUND_OFF_RELATIVE: f64 = 1e-9;
+/// Relative spread at or below which a sample is constant, its spread numerical noise: a
+/// millionth of its magnitude (or of 1 in its SI unit, for values near zero: a micrometre, a
+/// micronewton). Round-off is ~1e-16 relative and an integrator's tolerance leaves ~1e-8 to
+/// 1e-7 (the MSL campaign's recontact depths spread 4e-8 m over 1.05 m); a dispersed input
+/// that moves an output by less than this moves it by nothing an analyst can use.
+pub const NOISE_RELATIVE: f64 = 1e-6;
 
-/// Whether the finite values of `v` spread no more than round-off ([`ROUND_OFF_RELATIVE`]):
+/// Whether the finite values of `v` spread no more than numerical noise ([`NOISE_RELATIVE`]):
 /// such an output is constant, and a correlation or an ellipse of it would rank noise. An
 /// empty sample is not constant (there is nothing to say).
-pub fn is_round_off_spread(v: &[f64]) -> bool {
+pub fn is_noise_spread(v: &[f64]) -> bool {
     let mut finite = v.iter().copied().filter(|x| x.is_finite()).peekable();
     if finite.peek().is_none() {
         return false;
@@ -393,7 +394,7 @@ pub fn is_round_off_spread(v: &[f64]) -> bool {
     let (lo, hi, big) = finite.fold((f64::INFINITY, f64::NEG_INFINITY, 0.0_f64), |(lo, hi, big), x| {
         (lo.min(x), hi.max(x), big.max(x.abs()))
     });
-    hi - lo <= ROUND_OFF_RELATIVE * big.max(1.0)
+    hi - lo <= NOISE_RELATIVE * big.max(1.0)
 }
 
 /// Whether a 2x2 covariance has a proper ellipse (both principal variances above zero, beyond
@@ -525,6 +526,18 @@ pub fn ecdf(values: &[f64]) -> (Vec<f64>, Vec<f64>) {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn a_spread_of_numerical_noise_is_constant_and_a_real_one_is_not() {
+        assert!(is_noise_spread(&[1e-15, -8e-16, 3e-16]));
+        assert!(is_noise_spread(&[-1.05, -1.049_999_96, -1.049_999_99]));
+        assert!(is_noise_spread(&[2.5e5, 2.5e5 + 0.1]));
+        assert!(!is_noise_spread(&[2.5e5, 2.5e5 + 1.0]));
+        assert!(!is_noise_spread(&[0.0, 1e-5]));
+        assert!(!is_noise_spread(&[f64::NAN]));
+        assert!(is_noise_spread(&[3.0, f64::NAN, 3.0]));
+    }
+
     use super::*;
 
     #[test]

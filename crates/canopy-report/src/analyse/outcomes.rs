@@ -73,7 +73,7 @@ pub(super) fn recontact(t: &Table) -> Vec<PairReport> {
             contact_speed_mps: stats(&contact_speed),
             worst: t.extremes(&v, false, WORST),
             after_event: (k > 0).then(|| after_event(t, mid)).flatten(),
-            constant_clearance: st::is_round_off_spread(&values),
+            constant_clearance: st::is_noise_spread(&values),
         });
     }
     out

@@ -216,15 +216,15 @@ fn rank_correlation(
 /// back in the others ([`SavedRanks`]; ranked again when the table is in memory). Memory is a
 /// block of held ranks and one input's, not (inputs + outputs) ranked columns. Every (input,
 /// output) pair is computed exactly as if all were held.
-/// Outputs (and inputs) whose spread is round-off are left out and the outputs returned as
-/// constant: ranks of round-off are noise, and a strong "correlation" of them means nothing.
+/// Outputs (and inputs) whose spread is numerical noise (round-off, integrator tolerance) are
+/// left out, and the outputs returned as constant: ranks of noise, and a strong "correlation" of them means nothing.
 pub(super) fn sensitivity(t: &Table) -> (Vec<SensitivityReport>, Vec<ConstantOutput>) {
     let mut constant = Vec::new();
     let outputs: Vec<String> = sensitivity_outputs(t)
         .into_iter()
         .filter(|o| {
             let v = t.finite(o);
-            if st::is_round_off_spread(&v) {
+            if st::is_noise_spread(&v) {
                 constant.push(ConstantOutput {
                     value: v.iter().sum::<f64>() / v.len() as f64,
                     unit: t.unit(o),
@@ -238,7 +238,7 @@ pub(super) fn sensitivity(t: &Table) -> (Vec<SensitivityReport>, Vec<ConstantOut
     let inputs: Vec<String> = t
         .names()
         .filter(|n| n.starts_with("in.") && t.has(n))
-        .filter(|n| !st::is_round_off_spread(&t.finite(n)))
+        .filter(|n| !st::is_noise_spread(&t.finite(n)))
         .map(str::to_string)
         .collect();
     (rank_all(t, outputs, &inputs), constant)

@@ -23,15 +23,15 @@ pub(crate) fn no_ellipse(x: &[f64], y: &[f64], names: [&str; 2]) -> Option<Strin
     }
     let constant: Vec<&str> = [(x, names[0]), (y, names[1])]
         .iter()
-        .filter(|(v, _)| st::is_round_off_spread(v))
+        .filter(|(v, _)| st::is_noise_spread(v))
         .map(|(_, n)| *n)
         .collect();
     match constant.as_slice() {
         [a, b] => Some(format!(
-            "every run touches down at the same point ({a} and {b} vary by round-off only): no ellipse"
+            "every run touches down at the same point ({a} and {b} vary by numerical noise only): no ellipse"
         )),
         [a] => Some(format!(
-            "{a} is the same in every run (a round-off spread), so the points lie on a line and have no ellipse"
+            "{a} is the same in every run (its spread is numerical noise), so the points lie on a line and have no ellipse"
         )),
         _ if !st::is_nondegenerate(st::mean_cov2(x, y).1) => Some(format!(
             "{} and {} are perfectly correlated (the points lie on a line): no ellipse",

@@ -179,7 +179,7 @@ pub(super) fn sensitivity(r: &Report, d: &mut Vec<Block>) {
     ));
     if r.sensitivity.is_empty() && !r.constant_outputs.is_empty() {
         d.push(Block::Para(
-            "No output varies beyond round-off, so there is nothing to rank.".into(),
+            "No output varies beyond numerical noise, so there is nothing to rank.".into(),
         ));
     } else if r.sensitivity.is_empty() {
         d.push(Block::Para(
@@ -215,7 +215,7 @@ pub(super) fn sensitivity(r: &Report, d: &mut Vec<Block>) {
     }
     if !r.constant_outputs.is_empty() {
         d.push(Block::Para(format!(
-            "Constant, so not ranked: {} (spread at round-off over the ok runs; a correlation of round-off would rank noise).",
+            "Constant, so not ranked: {} (their spread over the ok runs is numerical noise, a millionth of their size or less; a correlation would rank noise).",
             r.constant_outputs
                 .iter()
                 .map(|c| format!("{} = {}", code(&c.column), super::verdict::with_unit(c.value, &c.unit)))

@@ -32,8 +32,10 @@ pub(super) fn key_figures(r: &Report, d: &mut Vec<Block>) {
     let open = |f: &Figure| {
         primary.as_ref().is_some_and(|p| f.stem.starts_with(p)) || worst.as_deref() == Some(&f.stem)
     };
-    for f in key.iter().filter(|f| open(f)) {
-        d.push(Block::Figure(f.stem.clone(), f.caption.clone()));
+    for section in ["touchdown", "loads"] {
+        for f in key.iter().filter(|f| f.section == section && open(f)) {
+            d.push(Block::Figure(f.stem.clone(), f.caption.clone()));
+        }
     }
     for (section, what) in [
         ("touchdown", "the other bodies' touchdowns"),

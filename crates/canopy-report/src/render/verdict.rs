@@ -99,8 +99,9 @@ fn requirement_row(q: &RequirementResult) -> Vec<String> {
     ]
 }
 
-/// The headline risks: recontact per pair class, the worst load against its limit, each
-/// deployment box crossed, the primary body's touchdown.
+/// The headline risks: recontact per pair class, the worst load against its limit, the
+/// primary body's touchdown, then each deployment box some run left (at most
+/// [`MAX_RISKS`]).
 fn risks(r: &Report) -> Vec<String> {
     let mut out = Vec::new();
     for kind in ["body-body", "body-line"] {
@@ -111,10 +112,10 @@ fn risks(r: &Report) -> Vec<String> {
     if let Some(s) = load_risk(r) {
         out.push(s);
     }
-    out.extend(r.deploys.iter().filter_map(box_risk));
     if let Some(s) = touchdown_risk(r) {
         out.push(s);
     }
+    out.extend(r.deploys.iter().filter_map(box_risk));
     out.truncate(MAX_RISKS);
     out
 }
