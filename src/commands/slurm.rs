@@ -58,7 +58,7 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
         shards = a.shards,
     );
     let merge = format!(
-        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
+        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -uo pipefail\n# merge exits 5 when the merged campaign has failed runs: check judges it all the same\n{exe} merge {out}; merged=$?\nif [ \"$merged\" -ne 0 ] && [ \"$merged\" -ne 5 ]; then exit \"$merged\"; fi\n{exe} check {out} || exit $?\nexit \"$merged\"\n"
     );
     let submit = format!(
         "#!/bin/bash\n# submit the shard array, then the merge once every shard succeeded; both jobs run in\n# the campaign directory (their working directory is where sbatch is run), so their logs go there\nset -euo pipefail\ncd {out}\narray=$(sbatch --parsable shards.sbatch)\nsbatch --parsable \"--dependency=afterok:${{array%%;*}}\" merge.sbatch\n"

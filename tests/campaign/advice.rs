@@ -84,7 +84,7 @@ fn a_misspelt_dispersion_path_gets_a_suggestion_whatever_its_apply() {
     });
     let err = stderr(&run(&dir, "dispersions.yaml", "10"));
     assert!(
-        err.contains("`aero.dgb.drag_scale` is an optional key the scenario does not set; `apply: scale` needs a number there to change: set it in the scenario, or draw the value itself with `apply: absolute`"),
+        err.contains("`aero.dgb.drag_scale` is not set in the scenario; `apply: scale` needs a number there to change: set it in the scenario, or draw the value itself with `apply: absolute`"),
         "{err}"
     );
 }

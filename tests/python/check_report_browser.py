@@ -15,6 +15,7 @@ show that the check can fail.
 import json
 import pathlib
 import sys
+import tempfile
 
 from playwright.sync_api import sync_playwright
 
@@ -48,7 +49,8 @@ def check(report_dir: pathlib.Path) -> list[str]:
             if h not in headings:
                 problems.append(f"section missing: {h}")
         problems.extend(check_layout(page, headings))
-        page.screenshot(path=str(report_dir.parent / f"{report_dir.name}-screenshot.png"))
+        # the first screen, for a reader of the CI log (never into the report's own folder)
+        page.screenshot(path=str(pathlib.Path(tempfile.gettempdir()) / f"canopy-{report_dir.resolve().parent.name}-{report_dir.name}-screenshot.png"))
         browser.close()
     print(f"browser: {page_file}: {len(images)} images, {len(images) - len(broken)} loaded, "
           f"{len(problems)} problems")

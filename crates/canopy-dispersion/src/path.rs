@@ -197,7 +197,7 @@ impl DocPath {
                 }
             )),
             (_, Found::Creatable) => Err(format!(
-                "`{p}` is an optional key the scenario does not set; `apply: {}` needs a number there to change: set it in the scenario, or draw the value itself with `apply: absolute`",
+                "`{p}` is not set in the scenario; `apply: {}` needs a number there to change: set it in the scenario, or draw the value itself with `apply: absolute`",
                 apply.name()
             )),
             (_, Found::Number | Found::Numbers) => Ok(()),

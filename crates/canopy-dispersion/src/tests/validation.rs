@@ -83,7 +83,7 @@ fn missing_path_is_located() {
         (6, 11, "parameters[1].path")
     );
     assert!(
-        e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is an optional key the scenario does not set; `apply: delta` needs a number there"),
+        e.to_string().starts_with("dispersions/x.yaml:6:11: parameters[1].path: `a.nothere` is not set in the scenario; `apply: delta` needs a number there"),
         "{e}"
     );
     // absolute may create a final key, but not an intermediate one
@@ -105,7 +105,7 @@ fn missing_path_is_located() {
     let d = parse(&text.replace("a.nothere", "a.missing")).unwrap();
     let err = d.apply(1, 1, &mut doc()).unwrap_err();
     assert!(
-        err.starts_with("parameters[1] (a.missing): `a.missing` is not in the scenario"),
+        err.starts_with("parameters[1] (a.missing): `a.missing` is not set in the scenario; `apply: delta` needs a number there"),
         "{err}"
     );
 }

@@ -2,6 +2,19 @@
 
 use super::*;
 
+/// A table of listed runs folded away under its count.
+fn fold_table<const N: usize>(
+    d: &mut Vec<Block>,
+    what: &str,
+    head: [&str; N],
+    rows: Vec<Vec<String>>,
+) {
+    d.push(Block::Fold(
+        format!("{}: {what}", count(rows.len() as u64, "row", "rows")),
+        vec![Block::Table(head.map(String::from).to_vec(), rows)],
+    ));
+}
+
 /// The recontact section.
 pub(super) fn recontact(r: &Report, d: &mut Vec<Block>) {
     d.push(Block::Heading(2, "Recontact".into(), "recontact".into()));
@@ -87,12 +100,12 @@ pub(super) fn recontact(r: &Report, d: &mut Vec<Block>) {
             .iter()
             .flat_map(|p| run_rows(&p.worst, &format!("{} / {}", p.a, p.b), &num))
             .collect();
-        d.push(Block::Table(
-            ["pair", "run", "min clearance (m)", "replay"]
-                .map(String::from)
-                .to_vec(),
+        fold_table(
+            d,
+            "the closest runs of each pair, with their replay commands",
+            ["pair", "run", "min clearance (m)", "replay"],
             rows,
-        ));
+        );
         d.push(Block::Para(format!("Figures follow for the pairs that some run brought within {} m (the others are in the table above).", crate::figures::FIGURE_CLEARANCE_M)));
         d.extend(figures_of(r, "recontact"));
     }
@@ -173,12 +186,12 @@ pub(super) fn loads(r: &Report, d: &mut Vec<Block>) {
             .iter()
             .flat_map(|l| run_rows(&l.worst, &l.line, &format_kilonewtons))
             .collect();
-        d.push(Block::Table(
-            ["line", "run", "peak (kN)", "replay"]
-                .map(String::from)
-                .to_vec(),
+        fold_table(
+            d,
+            "the highest runs of each line, with their replay commands",
+            ["line", "run", "peak (kN)", "replay"],
             rows,
-        ));
+        );
         d.extend(figures_of(r, "loads"));
     }
 }
@@ -254,10 +267,12 @@ pub(super) fn deployment(r: &Report, d: &mut Vec<Block>) {
                 })
                 .collect();
             if !outside.is_empty() {
-                d.push(Block::Table(
-                    ["body", "run", "Mach", "replay"].map(String::from).to_vec(),
+                fold_table(
+                    d,
+                    "the runs outside, with their replay commands",
+                    ["body", "run", "Mach", "replay"],
                     outside,
-                ));
+                );
             }
         }
         d.extend(figures_of(r, "deploy"));
