@@ -152,10 +152,10 @@ fn console_summary(report: &canopy_report::Report, out: &Path) -> String {
     } else if !report.recontact.is_empty() {
         let _ = writeln!(
             s,
-            "recontact: {} in no run",
+            "recontact: {}",
             match report.recontact.len() {
-                1 => "the one watched pair recontacts".to_string(),
-                n => format!("none of the {n} watched pairs recontacts"),
+                1 => "the one watched pair recontacts in no run".to_string(),
+                n => format!("none of the {n} watched pairs recontacts in any run"),
             }
         );
     }

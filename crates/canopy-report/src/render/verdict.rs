@@ -37,7 +37,7 @@ pub(super) fn card(r: &Report, d: &mut Vec<Block>) {
             ["requirement", "verdict", "value", "bound", "margin"]
                 .map(String::from)
                 .to_vec(),
-            r.requirements.iter().map(requirement_row).collect(),
+            requirement_rows(&r.requirements),
         ));
     }
     let risks = risks(r);
@@ -65,6 +65,102 @@ pub(super) fn with_unit(v: f64, unit: &str) -> String {
         "" | "1" => num(v),
         u => format!("{} {u}", num(v)),
     }
+}
+
+/// Failing members of one family of requirements listed by name on the card (the others are
+/// counted; the Requirements section lists them all).
+const MAX_FAILING_LISTED: usize = 3;
+
+/// `recontact.lander.chute.min_clearance_m` -> `recontact.*.min_clearance_m`: the family a
+/// requirement on a pattern of columns gives one verdict per column of.
+fn family(column: &str) -> String {
+    match (column.split_once('.'), column.rsplit_once('.')) {
+        (Some((head, _)), Some((_, tail))) if column.matches('.').count() >= 2 => {
+            format!("{head}.*.{tail}")
+        }
+        _ => column.to_string(),
+    }
+}
+
+/// The pattern a family's columns share: their common start and end, each cut back to a `.` or
+/// `_`, with `*` between (`line.*_riser.peak_n` for the two risers).
+fn pattern(members: &[&RequirementResult]) -> String {
+    let names: Vec<&str> = members.iter().map(|q| q.column.as_str()).collect();
+    let first = names[0];
+    let boundary = |c: char| c == '.' || c == '_';
+    let mut pre = first.len();
+    let mut suf = first.len();
+    for n in &names[1..] {
+        pre = pre.min(first.bytes().zip(n.bytes()).take_while(|(a, b)| a == b).count());
+        suf = suf.min(first.bytes().rev().zip(n.bytes().rev()).take_while(|(a, b)| a == b).count());
+    }
+    // cut the shared start back to just after a boundary, the shared end to just before one
+    let head = first[..pre].rfind(boundary).map_or("", |i| &first[..=i]);
+    let tail_start = first.len() - suf;
+    let tail = first[tail_start..]
+        .find(boundary)
+        .map_or("", |i| &first[tail_start + i..]);
+    if head.len() + tail.len() >= first.len() {
+        return family(first);
+    }
+    format!("{head}*{tail}")
+}
+
+/// The card's rows: one per requirement, except that the columns of one family judged by the
+/// same statistic and bound share a row (the tightest of them shown), with the failing ones
+/// named below it, so a requirement on every watched pair is one line, not fifty.
+fn requirement_rows(reqs: &[RequirementResult]) -> Vec<Vec<String>> {
+    let mut groups: Vec<(String, Vec<&RequirementResult>)> = Vec::new();
+    for q in reqs {
+        let key = format!("{}|{}|{}|{}|{}", family(&q.column), q.statistic, q.op, q.bound, q.unit);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, v)) => v.push(q),
+            None => groups.push((key, vec![q])),
+        }
+    }
+    let mut rows = Vec::new();
+    for (_, members) in groups {
+        let tightest = members
+            .iter()
+            .min_by(|a, b| a.margin.total_cmp(&b.margin))
+            .expect("a group has a member");
+        if members.len() == 1 {
+            rows.push(requirement_row(tightest));
+            continue;
+        }
+        let failing: Vec<&&RequirementResult> = members.iter().filter(|q| !q.pass).collect();
+        let mut row = requirement_row(tightest);
+        row[0] = format!(
+            "{} ({} columns)",
+            code(&pattern(&members)),
+            members.len()
+        );
+        row[1] = if failing.is_empty() {
+            "pass".into()
+        } else {
+            format!("FAIL ({} of {})", failing.len(), members.len())
+        };
+        row[2] = format!("{}, tightest {}", row[2], code(&tightest.column));
+        rows.push(row);
+        let others: Vec<&&&RequirementResult> = failing
+            .iter()
+            .filter(|q| q.column != tightest.column)
+            .collect();
+        for q in others.iter().take(MAX_FAILING_LISTED) {
+            rows.push(requirement_row(q));
+        }
+        let unlisted = others.len().saturating_sub(MAX_FAILING_LISTED);
+        if unlisted > 0 {
+            rows.push(vec![
+                format!("... {} more failing: [Requirements](#requirements)", unlisted),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+            ]);
+        }
+    }
+    rows
 }
 
 fn requirement_row(q: &RequirementResult) -> Vec<String> {
@@ -316,4 +412,51 @@ pub(super) fn primary(r: &Report) -> Option<&TouchdownReport> {
         .iter()
         .find(|t| t.target.is_some())
         .or(r.touchdown.first())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn verdict(column: &str, bound: f64, value: f64) -> RequirementResult {
+        RequirementResult {
+            what: column.into(),
+            pass: value <= bound,
+            column: column.into(),
+            unit: "N".into(),
+            statistic: "max".into(),
+            value,
+            op: "<=".into(),
+            bound,
+            margin: bound - value,
+            n: 10,
+            worst_run: Some(1),
+        }
+    }
+
+    #[test]
+    fn a_family_of_columns_shares_one_row_and_its_failures_are_named() {
+        let mut reqs = vec![
+            verdict("line.supersonic_riser.peak_n", 170e3, 140e3),
+            verdict("line.subsonic_riser.peak_n", 170e3, 90e3),
+        ];
+        reqs.extend((1..=6).map(|i| verdict(&format!("line.b_{i}.peak_n"), 85e3, 80e3 + 2e3 * i as f64)));
+        let rows = requirement_rows(&reqs);
+        assert_eq!(rows[0][0], "`line.*_riser.peak_n` (2 columns)");
+        assert_eq!(rows[0][1], "pass");
+        assert!(rows[0][2].contains("tightest `line.supersonic_riser.peak_n`"), "{:?}", rows[0]);
+        // bridles 3-6 fail: the row names the tightest (6), then 3 of the others, then a count
+        assert_eq!(rows[1][0], "`line.b_*.peak_n` (6 columns)");
+        assert_eq!(rows[1][1], "FAIL (4 of 6)");
+        assert!(rows[1][2].contains("`line.b_6.peak_n`"), "{:?}", rows[1]);
+        assert_eq!(
+            rows[2..5].iter().map(|r| r[0].as_str()).collect::<Vec<_>>(),
+            ["`line.b_3.peak_n`", "`line.b_4.peak_n`", "`line.b_5.peak_n`"]
+        );
+        assert_eq!(rows.len(), 5, "{rows:?}");
+        // one more failing than listed is counted
+        reqs.push(verdict("line.b_7.peak_n", 85e3, 99e3));
+        let rows = requirement_rows(&reqs);
+        assert_eq!(rows.last().unwrap()[0], "... 1 more failing: [Requirements](#requirements)");
+    }
 }
