@@ -166,7 +166,7 @@ bodies:
         # (3522.2 km, paper) 60 s later and the heading that enters at the paper's -12.13 deg,
         # planet-relative (cargo run --release --example fit_entry_state -- --write); read as
         # inertial, no heading gives more than -12.40 deg (docs/edl-design-data.md 4)
-        radius_m: 3604213
+        radius_m: 3604213.0
         latitude_deg: 0.0      # assumption: an equatorial approach
         longitude_deg: 0.0
         speed_mps: 5650.0      # paper
@@ -184,10 +184,12 @@ bodies:
       torque_nm: [1000.0, 1000.0, 1000.0]
       alpha_deg: -16.0         # trim angle (paper: about -15 deg; data sheet 1.3: -16 deg for L/D 0.24)
       # The guidance's reference (below): lift up through the pull-out, 131 deg (lift partly
-      # down) to keep the vehicle from skipping out, then a final bank, the margin, that leaves
-      # the guidance lift both ways. Margin and overcontrol gain are chosen, and the 131 deg
-      # segment's length fitted so the nominal commands the mortar at the paper's 388 s after
-      # entry, by python3 scripts/reference_margin.py --write (reports/trades/guidance-reference)
+      # down) to keep the vehicle from skipping out, then a bank margin that leaves range control
+      # lift both ways, rolled back to lift up where heading alignment begins (the guidance
+      # steers crossrange only from there). Margin (60 deg) and overcontrol gain are chosen, the
+      # 131 deg segment's length fitted so the nominal commands the mortar at the paper's 388 s
+      # after entry, and the roll back timed, by python3 scripts/reference_margin.py --write
+      # (reports/trades/guidance-reference; docs/entry-guidance-design.md §10)
       bank_schedule: {time_s: [0.0, 176.0, 191.0, 223.4, 238.4, 292.7, 307.7], bank_deg: [0.0, 0.0, 131.0, 131.0, 60.0, 60.0, 0.0]}
     propulsion:
       # terminal descent: 8 throttled MR-80B engines, 3.6 kN each at most (data sheet 6)
