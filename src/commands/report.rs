@@ -14,6 +14,11 @@ pub fn report(
     quiet: bool,
 ) -> Result<(), Failure> {
     if super::sweep::is_sweep(dir) {
+        if scenario.is_some() {
+            return Err(input(anyhow!(
+                "--scenario does not apply to a sweep directory: each point is judged by its own overridden scenario"
+            )));
+        }
         return super::sweep::report(dir, out, quiet);
     }
     let out = out.unwrap_or_else(|| dir.join("report"));
@@ -66,6 +71,10 @@ pub fn report(
     // requirements, envelopes and target of the scenario as the campaign's overrides left it
     let overrides =
         crate::inputs::overrides_of_metadata(table.meta(canopy_summary::provenance::key::OVERRIDES))?;
+    if !overrides.is_empty() {
+        let list: Vec<String> = overrides.iter().map(|o| format!("--set {o}")).collect();
+        notes.push(format!("the campaign ran the scenario with {}", list.join(" ")));
+    }
     let (requirements, settings) = match (&scenario, &recorded) {
         // a scenario named on the command line must load
         (Some(file), _) => {

@@ -279,4 +279,6 @@ fn shards_merge_check_and_report_under_the_overrides() {
         .find(|v| v["column"] == "line.riser.peak_n")
         .unwrap();
     assert_eq!((riser["bound"].as_f64(), riser["pass"].as_bool()), (Some(3000.0), Some(false)));
+    let notes = report["header"]["notes"].to_string();
+    assert!(notes.contains("--set requirements[0].max=3000"), "{notes}");
 }
