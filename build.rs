@@ -23,8 +23,13 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 fn main() {
-    // the root package is the workspace root
-    let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    // the workspace root: the root package's directory, or the parent of the Python package's
+    // (python/, which builds with this script too, so that it records the same build)
+    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    let root = match manifest.join("crates").is_dir() {
+        true => manifest,
+        false => manifest.parent().map(Path::to_path_buf).unwrap_or(manifest),
+    };
     let mut files: Vec<PathBuf> = ["Cargo.toml", "Cargo.lock"]
         .iter()
         .map(|f| root.join(f))

@@ -40,6 +40,19 @@ pub(crate) struct CampaignArgs {
     batch_size: u64,
 }
 
+impl CampaignArgs {
+    fn cluster(self, opts: commands::slurm::ClusterOpts) -> commands::slurm::ClusterArgs {
+        commands::slurm::ClusterArgs {
+            scenario: self.scenario,
+            dispersions: self.dispersions,
+            runs: self.runs,
+            seed: self.seed,
+            batch_size: self.batch_size,
+            opts,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 pub(crate) enum Command {
     /// Run one deterministic simulation; write summary.json, history.parquet and figures.
@@ -101,18 +114,15 @@ pub(crate) enum Command {
     Slurm {
         #[command(flatten)]
         campaign: CampaignArgs,
-        /// Number of shards (array tasks).
-        #[arg(long, default_value_t = 4)]
-        shards: u64,
-        /// CPUs per array task (threads per shard).
-        #[arg(long, default_value_t = 1)]
-        cpus_per_task: usize,
-        /// Campaign directory on the shared file system (scripts are written there too).
-        #[arg(long, default_value = "out/campaign")]
-        out: PathBuf,
-        /// Wall-clock limit per run, s, passed to every shard.
-        #[arg(long)]
-        max_run_wall_s: Option<f64>,
+        #[command(flatten)]
+        opts: commands::slurm::ClusterOpts,
+    },
+    /// Write PBS Pro batch scripts: a job array running the shards, then a dependent merge and check.
+    Pbs {
+        #[command(flatten)]
+        campaign: CampaignArgs,
+        #[command(flatten)]
+        opts: commands::slurm::ClusterOpts,
     },
     /// Check a campaign directory against its scenario's requirements.
     Check {
@@ -194,23 +204,8 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
             },
         ),
         Command::Merge { dir } => commands::merge::merge(&dir),
-        Command::Slurm {
-            campaign: c,
-            shards,
-            cpus_per_task,
-            out,
-            max_run_wall_s,
-        } => commands::slurm::slurm(&commands::slurm::SlurmArgs {
-            scenario: c.scenario,
-            dispersions: c.dispersions,
-            runs: c.runs,
-            seed: c.seed,
-            batch_size: c.batch_size,
-            shards,
-            cpus_per_task,
-            out,
-            max_run_wall_s,
-        }),
+        Command::Slurm { campaign, opts } => commands::slurm::slurm(&campaign.cluster(opts)),
+        Command::Pbs { campaign, opts } => commands::pbs::pbs(&campaign.cluster(opts)),
         Command::Check { dir } => commands::check::check(&dir),
         Command::Report {
             dir,

@@ -25,7 +25,6 @@ mod cli;
 mod commands;
 mod failure;
 mod figures;
-mod history;
 mod inputs;
 mod outputs;
 mod progress;

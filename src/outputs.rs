@@ -1,7 +1,8 @@
 //! One run's output directory (`canopy sim`, `canopy replay`): summary.json, history.parquet and
 //! figures, written to a temporary sibling and renamed into place.
 
-use crate::{figures, history, provenance, summary};
+use crate::{figures, provenance, summary};
+use canopy_campaign::history;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod merge;
+pub mod pbs;
 pub mod replay;
 pub mod report;
 pub mod run;

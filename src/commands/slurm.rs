@@ -1,4 +1,5 @@
-//! `canopy slurm`: batch scripts for a sharded campaign on a Slurm cluster.
+//! `canopy slurm`: batch scripts for a sharded campaign on a Slurm cluster (and what `canopy
+//! pbs` shares with it: the campaign's command line as script words).
 //!
 //! The scripts are code: every path in them is one shell word (single-quoted where it needs
 //! it), and a path that no quoting carries (a line break, NUL) is refused before anything is
@@ -13,9 +14,47 @@ use crate::shell::{script_word, shell_word};
 use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
 
-/// `canopy slurm`: an sbatch job array that runs the shards, and a dependent merge-and-check job.
-pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
-    if a.shards == 0 {
+/// Options of `canopy slurm` and `canopy pbs` besides the campaign's.
+#[derive(clap::Args)]
+pub struct ClusterOpts {
+    /// Number of shards (array tasks).
+    #[arg(long, default_value_t = 4)]
+    pub shards: u64,
+    /// CPUs per array task (threads per shard).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Campaign directory on the shared file system (scripts are written there too).
+    #[arg(long, default_value = "out/campaign")]
+    pub out: PathBuf,
+    /// Wall-clock limit per run, s, passed to every shard.
+    #[arg(long)]
+    pub max_run_wall_s: Option<f64>,
+}
+
+/// A campaign to run on a cluster: what identifies it, and the cluster options.
+pub struct ClusterArgs {
+    pub scenario: Option<PathBuf>,
+    pub dispersions: Option<PathBuf>,
+    pub runs: u64,
+    pub seed: u64,
+    pub batch_size: u64,
+    pub opts: ClusterOpts,
+}
+
+/// The words a job script is made of, each one shell word.
+pub struct JobWords {
+    /// The canopy binary.
+    pub exe: String,
+    /// The campaign directory (absolute).
+    pub out: String,
+    /// `run` and its arguments, less `--threads` and `--shard`.
+    pub run: String,
+}
+
+/// The campaign's command line as script words (paths made absolute: the jobs run elsewhere),
+/// with the campaign directory created.
+pub fn job_words(a: &ClusterArgs) -> Result<JobWords, Failure> {
+    if a.opts.shards == 0 {
         return Err(input(anyhow!("--shards must be > 0")));
     }
     let (disp, note) = resolve_dispersions(a.scenario.as_deref(), a.dispersions.as_deref())?;
@@ -35,40 +74,31 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
     let (exe, disp, out) = (
         word("the canopy binary's path", &exe)?,
         word("--dispersions", &abs(&disp.file))?,
-        word("--out", &abs(&a.out))?,
+        word("--out", &abs(&a.opts.out))?,
     );
     let scenario = match &a.scenario {
         Some(s) => format!(" {}", word("the scenario", &abs(s))?),
         None => String::new(),
     };
     let wall = a
+        .opts
         .max_run_wall_s
         .map(|w| format!(" --max-run-wall-s {w}"))
         .unwrap_or_default();
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("creating {}", a.out.display()))
+    std::fs::create_dir_all(&a.opts.out)
+        .with_context(|| format!("creating {}", a.opts.out.display()))
         .map_err(output)?;
-    let array = format!(
-        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n# submit.sh submits it from the campaign directory, where the logs then go\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-%A_%a.out\nset -euo pipefail\nexec {exe} run{scenario} --dispersions {disp} -n {runs} --seed {seed} --batch-size {batch} --out {out} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\"{wall} --quiet\n",
-        last = a.shards - 1,
-        cpus = a.cpus_per_task,
-        runs = a.runs,
-        seed = a.seed,
-        batch = a.batch_size,
-        shards = a.shards,
+    let run = format!(
+        "run{scenario} --dispersions {disp} -n {} --seed {} --batch-size {} --out {out}{wall}",
+        a.runs, a.seed, a.batch_size
     );
-    let merge = format!(
-        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
-    );
-    let submit = format!(
-        "#!/bin/bash\n# submit the shard array, then the merge once every shard succeeded; both jobs run in\n# the campaign directory (their working directory is where sbatch is run), so their logs go there\nset -euo pipefail\ncd {out}\narray=$(sbatch --parsable shards.sbatch)\nsbatch --parsable \"--dependency=afterok:${{array%%;*}}\" merge.sbatch\n"
-    );
-    for (name, text) in [
-        ("shards.sbatch", array),
-        ("merge.sbatch", merge),
-        ("submit.sh", submit),
-    ] {
-        let p = a.out.join(name);
+    Ok(JobWords { exe, out, run })
+}
+
+/// Writes the scripts `(name, text)` into `dir`, executable, and says how to submit them.
+pub fn write_scripts(dir: &Path, scripts: &[(&str, String)]) -> Result<(), Failure> {
+    for (name, text) in scripts {
+        let p = dir.join(name);
         std::fs::write(&p, text)
             .with_context(|| format!("writing {}", p.display()))
             .map_err(output)?;
@@ -78,23 +108,39 @@ pub fn slurm(a: &SlurmArgs) -> Result<(), Failure> {
             let _ = std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755));
         }
     }
+    let names: Vec<String> = scripts
+        .iter()
+        .map(|(n, _)| format!("{}/{n}", dir.display()))
+        .collect();
     say!(
-        "wrote {0}/shards.sbatch, {0}/merge.sbatch and {0}/submit.sh; run {1} on the cluster",
-        a.out.display(),
-        shell_word(&a.out.join("submit.sh").display().to_string())
+        "wrote {}; run {} on the cluster",
+        names.join(", "),
+        shell_word(&dir.join("submit.sh").display().to_string())
     );
     Ok(())
 }
 
-/// Arguments of `canopy slurm`.
-pub struct SlurmArgs {
-    pub scenario: Option<PathBuf>,
-    pub dispersions: Option<PathBuf>,
-    pub runs: u64,
-    pub seed: u64,
-    pub batch_size: u64,
-    pub shards: u64,
-    pub cpus_per_task: usize,
-    pub out: PathBuf,
-    pub max_run_wall_s: Option<f64>,
+/// `canopy slurm`: an sbatch job array that runs the shards, and a dependent merge-and-check job.
+pub fn slurm(a: &ClusterArgs) -> Result<(), Failure> {
+    let JobWords { exe, out, run } = job_words(a)?;
+    let array = format!(
+        "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n# submit.sh submits it from the campaign directory, where the logs then go\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-%A_%a.out\nset -euo pipefail\nexec {exe} {run} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --quiet\n",
+        last = a.opts.shards - 1,
+        cpus = a.opts.cpus_per_task,
+        shards = a.opts.shards,
+    );
+    let merge = format!(
+        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
+    );
+    let submit = format!(
+        "#!/bin/bash\n# submit the shard array, then the merge once every shard succeeded; both jobs run in\n# the campaign directory (their working directory is where sbatch is run), so their logs go there\nset -euo pipefail\ncd {out}\narray=$(sbatch --parsable shards.sbatch)\nsbatch --parsable \"--dependency=afterok:${{array%%;*}}\" merge.sbatch\n"
+    );
+    write_scripts(
+        &a.opts.out,
+        &[
+            ("shards.sbatch", array),
+            ("merge.sbatch", merge),
+            ("submit.sh", submit),
+        ],
+    )
 }

@@ -3,6 +3,7 @@
 mod failures;
 mod first_use;
 mod output_faults;
+mod pbs_scripts;
 mod progress;
 mod provenance;
 #[cfg(feature = "root-tests")]

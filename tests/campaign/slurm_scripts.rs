@@ -41,7 +41,7 @@ echo "$jobid;stub"
 "#;
 
 /// Every path under `dir` (itself included) whose file name is exactly `name`.
-fn find_named(dir: &Path, name: &str) -> Vec<PathBuf> {
+pub(super) fn find_named(dir: &Path, name: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();
     for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
         let p = e.path();

@@ -17,6 +17,7 @@
 //! summary-table contract that readers share (columns, provenance keys, part-file reading,
 //! requirement checks) is canopy-summary.
 
+pub mod history;
 mod identity;
 pub mod manifest;
 mod merge;
@@ -61,6 +62,10 @@ pub enum CampaignError {
     /// The part files could not be read as one campaign.
     #[error("{0}")]
     Summary(#[from] canopy_summary::SummaryError),
+    /// Stopped by the flag given to [`Campaign::cancel_on`] (an interrupt): the part files
+    /// written are complete, and the same campaign resumes from them.
+    #[error("interrupted: the part files written are complete, and the same campaign resumes from them")]
+    Interrupted,
 }
 
 /// One run's record: what was applied and what came of it.
@@ -116,6 +121,7 @@ pub struct Campaign<'a> {
     max_run_wall_s: Option<f64>,
     output: output::Output,
     build: Build,
+    cancel: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 impl<'a> Campaign<'a> {
@@ -152,7 +158,21 @@ impl<'a> Campaign<'a> {
             max_run_wall_s: None,
             output: output::Output::default(),
             build,
+            cancel: None,
         }
+    }
+
+    /// Stops [`Campaign::run`] when `flag` becomes true (an interrupt handler sets it): the
+    /// workers finish the runs they are on, every batch already whole is written, and the run
+    /// returns [`CampaignError::Interrupted`]; the directory resumes like a killed campaign's.
+    pub fn cancel_on(&mut self, flag: &'a std::sync::atomic::AtomicBool) {
+        self.cancel = Some(flag);
+    }
+
+    /// Whether the cancel flag is set.
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
     }
 
     /// Fault injection for tests: run `index` panics inside the simulation step.

@@ -76,6 +76,9 @@ impl Campaign<'_> {
         };
         let (parts, todo) = resume_scan(settings, &summary, &meta, &mut tally);
         self.run_batches(settings, out, &meta, &pool, todo, &mut tally)?;
+        if tally.ok + tally.failed < tally.total && self.cancelled() {
+            return Err(CampaignError::Interrupted);
+        }
         manifest.counts = Counts {
             ok: tally.ok,
             failed: tally.failed,
@@ -129,7 +132,7 @@ impl Campaign<'_> {
                 let sender = sender.clone();
                 let (run_at, next, stop) = (&run_at, &next, &stop);
                 scope.spawn(move |_| {
-                    while !stop.load(Ordering::Relaxed) {
+                    while !stop.load(Ordering::Relaxed) && !self.cancelled() {
                         let k = next.fetch_add(1, Ordering::Relaxed);
                         if k >= to_do {
                             break;

@@ -1,4 +1,5 @@
-//! A run's time history as the named, unit-tagged columns of `history.parquet`.
+//! A run's time history as the named, unit-tagged columns of `history.parquet` (what `canopy
+//! sim` and `canopy replay` write, and what the Python package hands over as a table).
 
 use canopy_parquet::Column;
 use canopy_sim::History;
