@@ -94,6 +94,13 @@ pub fn run(
             .join()
             .map_err(|_| campaign_error("the campaign's thread panicked"))?;
         match raised {
+            // an interrupt that stopped the campaign is reported below, with where it stands
+            Some(e)
+                if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+                    && matches!(result, Err(CampaignError::Interrupted)) =>
+            {
+                Ok(result)
+            }
             Some(e) => Err(e),
             None => Ok(result),
         }

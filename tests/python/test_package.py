@@ -120,16 +120,19 @@ def test_ctrl_c_stops_a_campaign_which_then_resumes(tmp_path):
     assert 1 <= len(parts) < 200, "stopped early, with the complete batches written"
     for p in parts:
         assert pq.read_table(out / "summary" / p).num_rows == 2
+    # the same call resumes: the batches written are kept, the rest run
     seen = []
-    canopy.run(dispersions=DISPERSIONS, n=40, seed=4, batch_size=2, out=tmp_path / "small", progress=seen.append)
-    assert seen[-1]["done"] == 40
+    c = canopy.run(dispersions=DISPERSIONS, n=400, seed=4, batch_size=2, threads=2, out=out,
+                   progress=seen.append)
+    assert seen[-1]["done"] == 400 and seen[-1]["kept"] == 2 * len(parts)
+    assert c.table().column("run_id").to_pylist() == list(range(400))
 
 
 def test_validate_raises_a_located_scenario_error(tmp_path):
     ok = canopy.validate(SCENARIO)
     assert ok["bodies"] >= 1
     bad = tmp_path / "bad.yaml"
-    text = open(SCENARIO).read().replace("mass_kg:", "mass_kg: -", 1)
+    text = open(SCENARIO).read().replace("mass_kg: ", "mass_kg: -", 1)
     bad.write_text(text)
     with pytest.raises(canopy.ScenarioError) as e:
         canopy.validate(bad)
