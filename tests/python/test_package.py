@@ -84,9 +84,13 @@ def test_the_cli_campaign_opens_and_reads_the_same(tmp_path):
     a = canopy.open(cli)
     b = canopy.run(dispersions=DISPERSIONS, n=12, seed=3, batch_size=5, threads=2, out=py, progress=False)
     assert bits(a.table()) == bits(b.table())
-    # the CLI's part files, byte for byte
-    for f in sorted(os.listdir(cli / "summary")):
-        assert (cli / "summary" / f).read_bytes() == (py / "summary" / f).read_bytes(), f
+    # the CLI's part files: the same files, columns, units, values bit for bit and provenance
+    # but for the build keys (a binary built at another commit records another), by the
+    # repository's independent comparison
+    assert sorted(os.listdir(cli / "summary")) == sorted(os.listdir(py / "summary"))
+    r = subprocess.run([sys.executable, "scripts/compare_campaigns.py", str(cli), str(py)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
     assert a.replay(4).schema.metadata[b"canopy.replay.summary_row"] == b"identical"
 
 
