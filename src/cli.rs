@@ -41,7 +41,11 @@ pub(crate) struct CampaignArgs {
 }
 
 impl CampaignArgs {
-    fn cluster(self, opts: commands::slurm::ClusterOpts) -> commands::slurm::ClusterArgs {
+    fn cluster(
+        self,
+        opts: commands::slurm::ClusterOpts,
+        subset: Option<String>,
+    ) -> commands::slurm::ClusterArgs {
         commands::slurm::ClusterArgs {
             scenario: self.scenario,
             dispersions: self.dispersions,
@@ -49,6 +53,7 @@ impl CampaignArgs {
             seed: self.seed,
             batch_size: self.batch_size,
             opts,
+            subset,
         }
     }
 }
@@ -116,6 +121,8 @@ pub(crate) enum Command {
         campaign: CampaignArgs,
         #[command(flatten)]
         opts: commands::slurm::ClusterOpts,
+        #[command(flatten)]
+        method: crate::commands::subset::MethodArgs,
     },
     /// Write PBS Pro batch scripts: a job array running the shards, then a dependent merge and check.
     Pbs {
@@ -123,6 +130,8 @@ pub(crate) enum Command {
         campaign: CampaignArgs,
         #[command(flatten)]
         opts: commands::slurm::ClusterOpts,
+        #[command(flatten)]
+        method: crate::commands::subset::MethodArgs,
     },
     /// Check a campaign directory against its scenario's requirements.
     Check {
@@ -204,8 +213,12 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
             },
         ),
         Command::Merge { dir } => commands::merge::merge(&dir),
-        Command::Slurm { campaign, opts } => commands::slurm::slurm(&campaign.cluster(opts)),
-        Command::Pbs { campaign, opts } => commands::pbs::pbs(&campaign.cluster(opts)),
+        Command::Slurm { campaign: c, opts, method: m } => {
+            commands::slurm::slurm(&c.cluster(opts, m.cluster_words()?))
+        }
+        Command::Pbs { campaign: c, opts, method: m } => {
+            commands::pbs::pbs(&c.cluster(opts, m.cluster_words()?))
+        }
         Command::Check { dir } => commands::check::check(&dir),
         Command::Report {
             dir,

@@ -39,6 +39,8 @@ pub struct ClusterArgs {
     pub seed: u64,
     pub batch_size: u64,
     pub opts: ClusterOpts,
+    /// The subset-simulation options as script words (None: plain Monte Carlo).
+    pub subset: Option<String>,
 }
 
 /// The words a job script is made of, each one shell word.
@@ -89,8 +91,11 @@ pub fn job_words(a: &ClusterArgs) -> Result<JobWords, Failure> {
         .with_context(|| format!("creating {}", a.opts.out.display()))
         .map_err(output)?;
     let run = format!(
-        "run{scenario} --dispersions {disp} -n {} --seed {} --batch-size {} --out {out}{wall}",
-        a.runs, a.seed, a.batch_size
+        "run{scenario} --dispersions {disp} -n {} --seed {} --batch-size {} --out {out}{wall}{}",
+        a.runs,
+        a.seed,
+        a.batch_size,
+        a.subset.as_deref().unwrap_or_default()
     );
     Ok(JobWords { exe, out, run })
 }
@@ -123,6 +128,9 @@ pub fn write_scripts(dir: &Path, scripts: &[(&str, String)]) -> Result<(), Failu
 /// `canopy slurm`: an sbatch job array that runs the shards, and a dependent merge-and-check job.
 pub fn slurm(a: &ClusterArgs) -> Result<(), Failure> {
     let JobWords { exe, out, run } = job_words(a)?;
+    if a.subset.is_some() {
+        return subset_slurm(a, &exe, &out, &run);
+    }
     let array = format!(
         "#!/bin/bash\n# canopy campaign shards: one array task per shard (written by `canopy slurm`)\n# submit.sh submits it from the campaign directory, where the logs then go\n#SBATCH --job-name=canopy-shards\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-%A_%a.out\nset -euo pipefail\nexec {exe} {run} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --quiet\n",
         last = a.opts.shards - 1,
@@ -140,6 +148,33 @@ pub fn slurm(a: &ClusterArgs) -> Result<(), Failure> {
         &[
             ("shards.sbatch", array),
             ("merge.sbatch", merge),
+            ("submit.sh", submit),
+        ],
+    )
+}
+
+/// `canopy slurm --method subset`: a level's chains as a job array, and the level barrier
+/// after it, which merges the level and, while another is due, submits that level's array and
+/// a barrier after it again.
+fn subset_slurm(a: &ClusterArgs, exe: &str, out: &str, run: &str) -> Result<(), Failure> {
+    let level = format!(
+        "#!/bin/bash\n# canopy subset simulation: one level's chains, one array task per shard (written by\n# `canopy slurm --method subset`); the barrier submits it again for each level\n#SBATCH --job-name=canopy-level\n#SBATCH --array=0-{last}\n#SBATCH --cpus-per-task={cpus}\n#SBATCH --output=slurm-level-%A_%a.out\nset -euo pipefail\nexec {exe} {run} --threads \"${{SLURM_CPUS_PER_TASK:-1}}\" --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --quiet\n",
+        last = a.opts.shards - 1,
+        cpus = a.opts.cpus_per_task,
+        shards = a.opts.shards,
+    );
+    let barrier = format!(
+        "#!/bin/bash\n# canopy subset simulation: the level barrier (written by `canopy slurm --method subset`):\n# merges the level just run, computes the next threshold and seeds, and submits the next\n# level's array and this barrier after it, until the estimate is done\n#SBATCH --job-name=canopy-barrier\n#SBATCH --output=slurm-barrier-%j.out\nset -euo pipefail\ncd {out}\n{exe} {run} --threads 1 --merge-shards {shards}\nif [ -e shards/next-level ]; then\n  array=$(sbatch --parsable level.sbatch)\n  sbatch --parsable \"--dependency=afterok:${{array%%;*}}\" barrier.sbatch\nfi\n",
+        shards = a.opts.shards,
+    );
+    let submit = format!(
+        "#!/bin/bash\n# submit the first level's array and the barrier after it (which submits the levels after);\n# from the campaign directory, where the jobs' logs go. Run again to resume.\nset -euo pipefail\ncd {out}\narray=$(sbatch --parsable level.sbatch)\nsbatch --parsable \"--dependency=afterok:${{array%%;*}}\" barrier.sbatch\n"
+    );
+    write_scripts(
+        &a.opts.out,
+        &[
+            ("level.sbatch", level),
+            ("barrier.sbatch", barrier),
             ("submit.sh", submit),
         ],
     )

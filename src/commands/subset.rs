@@ -5,7 +5,7 @@ use crate::inputs::{RunArgs, load_inputs};
 use crate::failure::{Failure, input, output};
 use crate::shell::{command_name, shell_word};
 use anyhow::{Context, anyhow};
-use canopy_campaign::{Campaign, Manifest, SubsetRun};
+use canopy_campaign::{Campaign, Manifest, SubsetOutcome, SubsetRole, SubsetRun};
 use canopy_parquet::Values;
 use canopy_summary::columns as col;
 use std::path::Path;
@@ -32,7 +32,8 @@ pub enum SamplerKind {
 #[derive(clap::Args, Debug)]
 pub struct MethodArgs {
     /// How runs are drawn: monte-carlo (-n runs) or subset (subset simulation of --failure;
-    /// -n, --batch-size and --shard do not apply).
+    /// -n and --batch-size do not apply; --shard I/N runs one task's chains of the level due, on a
+    /// cluster: `canopy slurm`/`canopy pbs --method subset` write those scripts).
     #[arg(long, value_enum, default_value = "monte-carlo")]
     method: Method,
     /// Failure condition for --method subset, written like a violated requirement:
@@ -58,6 +59,37 @@ pub struct MethodArgs {
     /// Modified Metropolis: proposal standard deviation per standard-normal input.
     #[arg(long, default_value_t = 1.0)]
     spread: f64,
+    /// Subset simulation on a cluster, the level barrier: gather the N shard files of the
+    /// level just run (`--shard I/N` tasks) into its part file, then stop before the next
+    /// level (writing `shards/next-level`) or finish. The scripts of `slurm`/`pbs` run it.
+    #[arg(long, hide = true)]
+    merge_shards: Option<u32>,
+}
+
+impl MethodArgs {
+    /// The method's options as script words for the cluster scripts (None for plain Monte
+    /// Carlo, whose scripts need none).
+    pub fn cluster_words(&self) -> Result<Option<String>, Failure> {
+        if self.method == Method::MonteCarlo {
+            return match self.failure {
+                None => Ok(None),
+                Some(_) => Err(input(anyhow!("--failure is for --method subset"))),
+            };
+        }
+        let failure = self.failure.as_deref().ok_or_else(|| {
+            input(anyhow!("--method subset needs --failure, e.g. --failure 'line.riser.peak_n > 90000'"))
+        })?;
+        let failure = crate::shell::script_word("--failure", Path::new(failure))
+            .map_err(|e| input(anyhow!(e)))?;
+        let sampler = match self.sampler {
+            SamplerKind::Conditional => "conditional",
+            SamplerKind::ModifiedMetropolis => "modified-metropolis",
+        };
+        Ok(Some(format!(
+            " --method subset --failure {failure} --p0 {} --samples-per-level {} --max-levels {} --sampler {sampler} --rho {} --spread {}",
+            self.p0, self.samples_per_level, self.max_levels, self.rho, self.spread
+        )))
+    }
 }
 
 /// Runs the campaign by the chosen method.
@@ -76,11 +108,19 @@ pub fn dispatch(m: MethodArgs, a: RunArgs) -> Result<(), Failure> {
 }
 
 fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
-    if a.shard.is_some() {
-        return Err(input(anyhow!(
-            "--shard does not apply to --method subset: each level's chains start from the level before"
-        )));
-    }
+    let role = match (a.shard, m.merge_shards) {
+        (Some(_), Some(_)) => {
+            return Err(input(anyhow!(
+                "--shard runs one task's chains of a level, --merge-shards is the barrier after them: give one"
+            )));
+        }
+        (Some((i, n)), None) => SubsetRole::Shard {
+            index: i as u32,
+            of: n as u32,
+        },
+        (None, Some(n)) => SubsetRole::Barrier { of: n },
+        (None, None) => SubsetRole::Whole,
+    };
     if a.threads == Some(0) {
         return Err(input(anyhow!("--threads must be > 0")));
     }
@@ -132,8 +172,8 @@ fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
     }
     let quiet = a.quiet;
     let mut level = 0;
-    let manifest = campaign
-        .run_subset(&settings, &a.out, &mut |p| {
+    let outcome = campaign
+        .run_subset_role(&settings, &a.out, role, &mut |p| {
             if !quiet {
                 eprintln!(
                     "level {level}: {} runs so far ({} kept from before, {} failed), {:.1} s",
@@ -149,6 +189,10 @@ fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
                 a.out.display()
             )),
         })?;
+    let manifest = match cluster_outcome(outcome, &a.out, quiet)? {
+        Some(m) => m,
+        None => return Ok(()),
+    };
     if !quiet {
         let record = manifest.subset.as_ref();
         let e = record.and_then(|r| r.estimate.as_ref()).ok_or_else(|| {
@@ -183,6 +227,42 @@ fn run(m: &MethodArgs, failure: &str, a: RunArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// What a shard task or the barrier did, said (and the barrier's `shards/next-level` marker,
+/// which the cluster scripts test, written or removed); the manifest when every level is done.
+fn cluster_outcome(o: SubsetOutcome, out: &Path, quiet: bool) -> Result<Option<Manifest>, Failure> {
+    let marker = out.join("shards").join("next-level");
+    match o {
+        SubsetOutcome::Finished(m) => {
+            if marker.exists() {
+                std::fs::remove_file(&marker)
+                    .with_context(|| format!("removing {}", marker.display()))
+                    .map_err(output)?;
+            }
+            Ok(Some(m))
+        }
+        SubsetOutcome::ShardWritten { level, file, runs, kept } => {
+            if !quiet {
+                say!(
+                    "level {level}: {} {runs} runs -> {}",
+                    if kept { "shard already written, kept:" } else { "shard written," },
+                    file.display()
+                );
+            }
+            Ok(None)
+        }
+        SubsetOutcome::NeedsLevel { level, .. } => {
+            std::fs::create_dir_all(out.join("shards"))
+                .and_then(|()| std::fs::write(&marker, format!("{level}\n")))
+                .with_context(|| format!("writing {}", marker.display()))
+                .map_err(output)?;
+            if !quiet {
+                say!("levels before {level} merged; level {level} is due: its shard tasks, then this barrier again");
+            }
+            Ok(None)
+        }
+    }
 }
 
 /// The standard-normal coordinates of row `run` of a subset campaign in `dir`, in input order

@@ -40,7 +40,7 @@ pub use identity::Build;
 pub use manifest::Manifest;
 pub use merge::{MergeReport, merge};
 pub use schema::{ColumnKind, ColumnSpec};
-pub use subset::SubsetRun;
+pub use subset::{SubsetOutcome, SubsetRole, SubsetRun};
 
 /// A campaign could not be run or written.
 #[derive(Debug, Error)]

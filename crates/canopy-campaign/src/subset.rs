@@ -10,6 +10,17 @@
 //! deterministic, so it asks for the same points again, and a point already in a part file
 //! (same level, chain, step and coordinates bit for bit) takes its recorded response instead
 //! of a new run.
+//!
+//! On a cluster ([`SubsetRole`]) each level's chains are split across the tasks of a job
+//! array: task `I` of `N` replays the levels already merged (from their part files, no run),
+//! runs the chains `c` with `c % N == I` of the level now due and writes them as
+//! `shards/level-LLLLLL/shard-IIII-of-NNNN.parquet`; the level barrier then gathers the
+//! shard files into the level's part file (the rows the single process writes, byte for
+//! byte), computes the next threshold and seeds by replaying, and stops before the next level
+//! (or finishes with the estimate). Chains are independent within a level and every random
+//! number comes from (seed, level, chain, step), so the estimate is the single process's bit
+//! for bit, for any shard count; a lost task or barrier is resubmitted and keeps every shard
+//! file and level already written.
 
 use crate::manifest::{Counts, Manifest, Method, Part, SubsetRecord};
 use crate::provenance::check_same_campaign;
@@ -26,6 +37,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+mod shards;
+
 /// A subset-simulation campaign's settings.
 #[derive(Clone, Debug)]
 pub struct SubsetRun {
@@ -38,6 +51,52 @@ pub struct SubsetRun {
 }
 
 type Key = (u32, u32, u32);
+
+/// Which part of a subset-simulation campaign one call runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SubsetRole {
+    /// Every level, in this process.
+    Whole,
+    /// Shard `index` of `of` of the level now due (the first without its part file): its
+    /// chains `c % of == index`, written as a shard file; no part file or manifest is written.
+    Shard {
+        /// This task's index, `0..of`.
+        index: u32,
+        /// Tasks in the array.
+        of: u32,
+    },
+    /// The level barrier: gathers the due level's shard files (of `of` shards) into its part
+    /// file, then stops before the next level, or finishes the estimate.
+    Barrier {
+        /// Tasks in the array.
+        of: u32,
+    },
+}
+
+/// What a [`Campaign::run_subset_role`] call did.
+#[derive(Clone, Debug)]
+pub enum SubsetOutcome {
+    /// Every level is done: the manifest, with the estimate.
+    Finished(Manifest),
+    /// (A shard) its file for `level`: `runs` rows, `kept` when it was already there.
+    ShardWritten {
+        /// The level.
+        level: u32,
+        /// The shard file.
+        file: PathBuf,
+        /// Runs in it.
+        runs: u64,
+        /// Whether it was already complete (nothing was run).
+        kept: bool,
+    },
+    /// (The barrier) every level before `level` is merged; `level` needs its shards run.
+    NeedsLevel {
+        /// The level due.
+        level: u32,
+        /// The manifest as written (incomplete).
+        manifest: Manifest,
+    },
+}
 
 impl SubsetRun {
     /// The settings as recorded (part-file key `canopy.subset` as JSON, and the manifest).
@@ -68,6 +127,32 @@ impl Campaign<'_> {
         out: &Path,
         progress: &mut dyn FnMut(Progress),
     ) -> Result<Manifest, CampaignError> {
+        match self.run_subset_role(run, out, SubsetRole::Whole, progress)? {
+            SubsetOutcome::Finished(m) => Ok(m),
+            other => Err(CampaignError::Settings(format!(
+                "subset simulation stopped before its end: {other:?}"
+            ))),
+        }
+    }
+
+    /// Runs the part of a subset-simulation campaign that `role` names (see the module docs).
+    pub fn run_subset_role(
+        &self,
+        run: &SubsetRun,
+        out: &Path,
+        role: SubsetRole,
+        progress: &mut dyn FnMut(Progress),
+    ) -> Result<SubsetOutcome, CampaignError> {
+        let (index, of) = match role {
+            SubsetRole::Whole => (0, 1),
+            SubsetRole::Shard { index, of } => (index, of),
+            SubsetRole::Barrier { of } => (0, of),
+        };
+        if of == 0 || index >= of {
+            return Err(CampaignError::Settings(format!(
+                "shard {index}/{of}: need 0 <= I < N"
+            )));
+        }
         let settings_err = |m: String| CampaignError::Settings(m);
         let Some(disp) = self.dispersions else {
             return Err(settings_err(
@@ -106,7 +191,9 @@ impl Campaign<'_> {
         let manifest_path = out.join("manifest.json");
         check_same_campaign(out, &manifest_path, &meta, plain.batch_size)?;
         std::fs::create_dir_all(&summary).map_err(|e| io(&summary, e))?;
-        let known = known_points(&summary, &meta);
+        let mut known = known_points(&summary, &meta);
+        let shard_rows = shards::ShardRows::read(out, &meta);
+        known.extend(shard_rows.points());
         let pool = {
             let mut b = rayon::ThreadPoolBuilder::new();
             if let Some(t) = run.threads {
@@ -128,6 +215,8 @@ impl Campaign<'_> {
             known,
             pool,
             pending: RefCell::new(HashMap::new()),
+            role,
+            needed: std::cell::Cell::new(None),
         };
         let mut writer = LevelWriter {
             evaluator: &evaluator,
@@ -146,8 +235,13 @@ impl Campaign<'_> {
             kept: 0,
             resumed: 0,
             write_error: None,
+            role,
+            shard_rows,
+            shard_written: None,
         };
-        writer.manifest(false, None)?;
+        if role == SubsetRole::Whole {
+            writer.manifest(false, None)?;
+        }
         let estimate = canopy_subset::run(
             &run.subset,
             dim,
@@ -157,6 +251,14 @@ impl Campaign<'_> {
         if let Some(e) = writer.write_error.take() {
             return Err(e);
         }
+        if let Some(written) = writer.shard_written.take() {
+            return Ok(written);
+        }
+        if let (Some(level), Err(_), SubsetRole::Barrier { of }) =
+            (evaluator.needed.get(), &estimate, role)
+        {
+            return writer.needs_level(level, of);
+        }
         let estimate = estimate.map_err(|e| match e {
             canopy_subset::SubsetError::Settings { field, message } => {
                 settings_err(format!("--{}: {message}", field.replace('_', "-")))
@@ -165,7 +267,15 @@ impl Campaign<'_> {
                 settings_err(format!("subset simulation stopped: {m}"))
             }
         })?;
-        writer.manifest(true, Some(&estimate))
+        if let SubsetRole::Shard { .. } = role {
+            // every level was merged already: nothing is due
+            return Ok(SubsetOutcome::Finished(self.manifest_of(out)?));
+        }
+        writer.manifest(true, Some(&estimate)).map(SubsetOutcome::Finished)
+    }
+
+    fn manifest_of(&self, out: &Path) -> Result<Manifest, CampaignError> {
+        Manifest::read(&out.join("manifest.json"))
     }
 }
 
@@ -179,6 +289,9 @@ struct Evaluator<'c, 'a> {
     pool: rayon::ThreadPool,
     /// Filled by the evaluator, emptied level by level as the part files are written.
     pending: RefCell<HashMap<Key, RunRecord>>,
+    role: SubsetRole,
+    /// (The barrier) the level whose points were asked for and are in no file.
+    needed: std::cell::Cell<Option<u32>>,
 }
 
 impl Evaluator<'_, '_> {
@@ -188,9 +301,17 @@ impl Evaluator<'_, '_> {
         let mut y = vec![f64::NAN; points.len()];
         let mut todo = Vec::new();
         for (i, p) in points.iter().enumerate() {
-            match self.known.get(&(p.level, p.chain, p.step)) {
-                Some((u, r)) if same_bits(u, &p.u) => y[i] = *r,
-                _ => todo.push(i),
+            match (self.known.get(&(p.level, p.chain, p.step)), self.role) {
+                (Some((u, r)), _) if same_bits(u, &p.u) => y[i] = *r,
+                (_, SubsetRole::Whole) => todo.push(i),
+                // another task's chain: its response does not matter here (the shard stops at
+                // the end of this level, and chains are independent within it)
+                (_, SubsetRole::Shard { index, of }) if p.chain % of != index => {}
+                (_, SubsetRole::Shard { .. }) => todo.push(i),
+                (_, SubsetRole::Barrier { .. }) => {
+                    self.needed.set(Some(p.level));
+                    return Err(format!("level {} has not been run", p.level));
+                }
             }
         }
         let records: Vec<RunRecord> = self.pool.install(|| {
@@ -232,6 +353,11 @@ struct LevelWriter<'w, 'c, 'a> {
     resumed: u64,
     /// The write that stopped the engine: returned as is rather than as the engine's message.
     write_error: Option<CampaignError>,
+    role: SubsetRole,
+    /// The rows of the shard files in the directory.
+    shard_rows: shards::ShardRows,
+    /// (A shard) what it wrote: the engine is stopped there.
+    shard_written: Option<SubsetOutcome>,
 }
 
 impl LevelWriter<'_, '_, '_> {
@@ -291,7 +417,14 @@ impl LevelWriter<'_, '_, '_> {
             self.failed += f;
             self.ok += o;
         } else {
-            self.write_part(level, &path, start, end)?;
+            match self.role {
+                SubsetRole::Whole => self.write_part(level, &path, start, end)?,
+                SubsetRole::Shard { index, of } => {
+                    let written = self.write_shard(level, index, of);
+                    return self.stop_shard(written);
+                }
+                SubsetRole::Barrier { .. } => self.gather_part(level, &path, start, end)?,
+            }
         }
         self.parts.push(Part {
             file: format!("summary/{name}"),
@@ -307,7 +440,9 @@ impl LevelWriter<'_, '_, '_> {
             elapsed_s: self.clock.elapsed().as_secs_f64(),
             kept: self.kept,
         });
-        self.manifest(false, None).map_err(|e| e.to_string())?;
+        if !matches!(self.role, SubsetRole::Shard { .. }) {
+            self.manifest(false, None).map_err(|e| e.to_string())?;
+        }
         Ok(())
     }
 
@@ -358,12 +493,12 @@ impl LevelWriter<'_, '_, '_> {
     }
 }
 
-fn same_bits(a: &[f64], b: &[f64]) -> bool {
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The columns a subset row has besides the ordinary ones, for a level's rows in order.
-fn subset_columns(level: &LevelRecord, inputs: &[String]) -> Vec<TypedColumn> {
+pub(crate) fn subset_columns(level: &LevelRecord, inputs: &[String]) -> Vec<TypedColumn> {
     let e = level.evaluated;
     let u64col = |name: &str, f: &dyn Fn(&canopy_subset::Evaluated) -> u64| TypedColumn {
         name: name.into(),
