@@ -10,6 +10,7 @@ mod provenance;
 mod root_only;
 mod slurm_scripts;
 mod subset;
+mod subset_shards;
 
 use crate::scenario::repo;
 use canopy_campaign::{Campaign, Settings};

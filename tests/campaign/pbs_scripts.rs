@@ -115,10 +115,16 @@ fn pbs_scripts_run_four_shards_that_merge_to_the_single_process_campaign() {
     assert_eq!(m["complete"], true, "{}", logs(&out));
     assert_eq!(m["counts"]["ok"], 8);
 
+    // the scripts name the inputs by absolute path (the jobs run elsewhere), and the part
+    // files record the scenario as named: the single process names them the same way
     let single = root.join("single");
+    let abs = |a: &str| match a.ends_with(".yaml") {
+        true => repo(a).display().to_string(),
+        false => a.to_string(),
+    };
     let r = canopy_cmd()
         .arg("run")
-        .args(CAMPAIGN)
+        .args(CAMPAIGN.map(abs))
         .args(["--threads", "2", "--quiet", "--out"])
         .arg(&single)
         .output()
