@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Runs a sharded smoke campaign on a real one-node Slurm cluster and checks that the merged
-# result equals the single-process campaign. Usage: slurm/ci-test.sh CANOPY_BINARY
+# result equals the single-process campaign; then a subset simulation sharded level by level
+# (`canopy slurm --method subset`: each level's array, then its barrier job, which submits the
+# next level's), whose estimate and part files must equal the single process's bit for bit.
+# Usage: slurm/ci-test.sh CANOPY_BINARY
 # Installs nothing itself (.ci/run installs slurmctld, slurmd, slurm-client, munge); starts
 # munged, slurmctld and slurmd by hand and stops them on exit.
 set -euo pipefail
@@ -76,3 +79,33 @@ n_sharded=$(ls "$sharded"/summary/part-*.parquet | wc -l)
 n_single=$(ls "$work"/single/summary/part-*.parquet | wc -l)
 [ "$n_sharded" -eq "$n_single" ]
 echo "slurm: 4-task array merged equals the single-process campaign ($n_single part files)"
+
+# subset simulation: the first level's array and barrier from submit.sh; each barrier submits
+# the next level's array and barrier, until the estimate is done and the queue is empty
+scenario="$PWD/scenarios/single-chute-descent.yaml"
+subset=(--method subset --failure 'line.riser.peak_n > 90000' --samples-per-level 40 --seed 3)
+ssharded="$work/subset \$(touch PWNED)"
+"$canopy" slurm "$scenario" "${subset[@]}" --shards 3 --out "$ssharded"
+"$ssharded/submit.sh"
+for _ in $(seq 1200); do
+  if [ -z "$(squeue -h -o %i 2>/dev/null)" ]; then break; fi
+  sleep 0.25
+done
+cat "$ssharded"/slurm-barrier-*.out
+if find "$work" -name PWNED | grep -q .; then
+  echo "slurm: a command in the subset campaign directory's name was run" >&2
+  exit 1
+fi
+"$canopy" run "$scenario" "${subset[@]}" --threads 2 --quiet --out "$work/subset-single"
+python3 - "$work/subset-single" "$ssharded" <<'PY'
+import json, sys
+a, b = (json.load(open(f"{d}/manifest.json")) for d in sys.argv[1:])
+assert b["complete"], "the sharded subset campaign did not finish"
+ea, eb = a["subset"]["estimate"], b["subset"]["estimate"]
+assert ea == eb, f"estimates differ:\n{ea}\n{eb}"
+print(f"slurm: sharded subset simulation, {len(eb['levels'])} levels in 3-task arrays: P = {eb['probability']!r}, the single-process estimate exactly")
+PY
+for f in "$work"/subset-single/summary/part-*.parquet; do
+  cmp "$f" "$ssharded/summary/$(basename "$f")"
+done
+[ "$(ls "$ssharded"/summary/part-*.parquet | wc -l)" -eq "$(ls "$work"/subset-single/summary/part-*.parquet | wc -l)" ]
