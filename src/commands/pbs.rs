@@ -29,7 +29,8 @@ pub fn pbs(a: &ClusterArgs) -> Result<(), Failure> {
         shards = a.opts.shards,
     );
     let merge = format!(
-        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy pbs`)\n#PBS -N canopy-merge\n#PBS -j oe\nset -euo pipefail\ncd {out}\n{exe} merge {out}\n{exe} check {out}\n"
+        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy pbs`)\n#PBS -N canopy-merge\n#PBS -j oe\nset -uo pipefail\ncd {out} || exit\n{}",
+        super::slurm::merge_and_check(&exe, &out)
     );
     let submit = format!(
         "#!/bin/bash\n# submit the shard array, then the merge once every subjob succeeded; from the campaign\n# directory, so that the jobs' logs go there\nset -euo pipefail\ncd {out}\narray=$(qsub shards.pbs)\nqsub -W \"depend=afterok:${{array}}\" merge.pbs\n"

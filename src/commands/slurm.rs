@@ -41,6 +41,8 @@ pub struct ClusterArgs {
     pub opts: ClusterOpts,
     /// The subset-simulation options as script words (None: plain Monte Carlo).
     pub subset: Option<String>,
+    /// `--set PATH=VALUE` overrides, passed to every job.
+    pub overrides: Vec<canopy_dispersion::Override>,
 }
 
 /// The words a job script is made of, each one shell word.
@@ -63,6 +65,20 @@ pub fn job_words(a: &ClusterArgs) -> Result<JobWords, Failure> {
     if let Some(note) = note {
         eprintln!("{note}");
     }
+    // refused here, as `run` would refuse it on every shard
+    let scenario_file = a.scenario.clone().unwrap_or_else(|| disp.scenario.clone());
+    let source = canopy_config::load_source(&scenario_file).map_err(input)?;
+    let (source, checked) =
+        canopy_dispersion::apply_overrides(source, Some(disp.clone()), &a.overrides).map_err(input)?;
+    if let Some(d) = &checked {
+        d.check_against(&source.document).map_err(input)?;
+    }
+    let set: String = a
+        .overrides
+        .iter()
+        .map(|o| shell_word(&o.to_string()))
+        .map(|w| format!(" --set {w}"))
+        .collect();
     let exe = std::env::current_exe().map_err(|e| input(anyhow!(e)))?;
     let cwd = std::env::current_dir().map_err(|e| input(anyhow!(e)))?;
     let abs = |p: &Path| {
@@ -91,7 +107,7 @@ pub fn job_words(a: &ClusterArgs) -> Result<JobWords, Failure> {
         .with_context(|| format!("creating {}", a.opts.out.display()))
         .map_err(output)?;
     let run = format!(
-        "run{scenario} --dispersions {disp} -n {} --seed {} --batch-size {} --out {out}{wall}{}",
+        "run{scenario} --dispersions {disp} -n {} --seed {} --batch-size {} --out {out}{wall}{set}{}",
         a.runs,
         a.seed,
         a.batch_size,
@@ -125,6 +141,14 @@ pub fn write_scripts(dir: &Path, scripts: &[(&str, String)]) -> Result<(), Failu
     Ok(())
 }
 
+/// The merge job's body: merge (exit 5 when the merged campaign has failed runs: the check
+/// judges it all the same), then check; the job's status is the first failure's.
+pub fn merge_and_check(exe: &str, out: &str) -> String {
+    format!(
+        "# merge exits 5 when the merged campaign has failed runs: check judges it all the same\n{exe} merge {out}; merged=$?\nif [ \"$merged\" -ne 0 ] && [ \"$merged\" -ne 5 ]; then exit \"$merged\"; fi\n{exe} check {out} || exit $?\nexit \"$merged\"\n"
+    )
+}
+
 /// `canopy slurm`: an sbatch job array that runs the shards, and a dependent merge-and-check job.
 pub fn slurm(a: &ClusterArgs) -> Result<(), Failure> {
     let JobWords { exe, out, run } = job_words(a)?;
@@ -138,7 +162,8 @@ pub fn slurm(a: &ClusterArgs) -> Result<(), Failure> {
         shards = a.opts.shards,
     );
     let merge = format!(
-        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -euo pipefail\n{exe} merge {out}\n{exe} check {out}\n"
+        "#!/bin/bash\n# merge the shards and check the requirements (written by `canopy slurm`)\n#SBATCH --job-name=canopy-merge\n#SBATCH --output=slurm-merge-%j.out\nset -uo pipefail\n{}",
+        merge_and_check(&exe, &out)
     );
     let submit = format!(
         "#!/bin/bash\n# submit the shard array, then the merge once every shard succeeded; both jobs run in\n# the campaign directory (their working directory is where sbatch is run), so their logs go there\nset -euo pipefail\ncd {out}\narray=$(sbatch --parsable shards.sbatch)\nsbatch --parsable \"--dependency=afterok:${{array%%;*}}\" merge.sbatch\n"

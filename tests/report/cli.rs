@@ -8,7 +8,7 @@ use tempfile::TempDir;
 
 /// A path `<tmp>/canopy-report-XXXXXX/<name>`, not yet created, and the temporary directory
 /// holding it, which removes everything in it when it drops (also when the test fails).
-fn scratch(name: &str) -> (TempDir, PathBuf) {
+pub(super) fn scratch(name: &str) -> (TempDir, PathBuf) {
     let tmp = tempfile::Builder::new()
         .prefix("canopy-report-")
         .tempdir()
@@ -27,7 +27,7 @@ fn invoked() -> String {
     }
 }
 
-fn canopy() -> Command {
+pub(super) fn canopy() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_canopy"));
     c.current_dir(repo(""));
     c
@@ -51,7 +51,12 @@ fn campaign(dir: &Path, dispersions: &str, runs: &str) {
         .arg(dir)
         .output()
         .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // a campaign with failed runs finishes with every row written and exits 5
+    assert!(
+        matches!(r.status.code(), Some(0 | 5)),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
 }
 
 #[test]
@@ -146,7 +151,13 @@ fn report_of_a_campaign_with_failed_runs_is_complete_and_self_contained() {
             "{html_heading} not in index.html"
         );
     }
-    assert!(stdout.contains("payload / chute"), "{stdout}");
+    // the console says the recontact verdict in one line; the pairs are in the files
+    assert!(
+        stdout.contains("recontact: the one watched pair recontacts in no run"),
+        "{stdout}"
+    );
+    assert!(stdout.lines().count() <= 12, "{stdout}");
+    assert!(md.contains("payload / chute"), "{md}");
 }
 
 #[test]

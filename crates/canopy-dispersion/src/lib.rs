@@ -75,6 +75,7 @@
 
 mod dist;
 mod normal_space;
+pub mod overrides;
 mod parse;
 mod path;
 mod raw;
@@ -83,6 +84,7 @@ use canopy_config::ConfigError;
 use canopy_config::index::PathIndex;
 use dist::Dist;
 use normal_space::NormalMap;
+pub use overrides::{Override, apply_overrides};
 use parse::parse_dispersions;
 use path::DocPath;
 use rand::SeedableRng;
@@ -305,7 +307,7 @@ impl DispersionFile {
             }
             let profile = matches!(p.dist, Dist::AltitudeProfile { .. });
             for (j, dp) in p.paths.iter().enumerate() {
-                dp.check(scenario, p.apply, profile).map_err(|m| {
+                dp.check_on_load(scenario, p.apply, profile).map_err(|m| {
                     let at = if self.listed(p) {
                         format!("{}.path[{j}]", p.field)
                     } else {
