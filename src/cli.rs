@@ -45,6 +45,25 @@ pub(crate) struct CampaignArgs {
     overrides: Vec<canopy_dispersion::Override>,
 }
 
+impl CampaignArgs {
+    fn cluster(
+        self,
+        opts: commands::slurm::ClusterOpts,
+        subset: Option<String>,
+    ) -> commands::slurm::ClusterArgs {
+        commands::slurm::ClusterArgs {
+            scenario: self.scenario,
+            dispersions: self.dispersions,
+            runs: self.runs,
+            seed: self.seed,
+            batch_size: self.batch_size,
+            opts,
+            subset,
+            overrides: self.overrides,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 pub(crate) enum Command {
     /// Run one deterministic simulation; write summary.json, history.parquet and figures.
@@ -115,18 +134,19 @@ pub(crate) enum Command {
     Slurm {
         #[command(flatten)]
         campaign: CampaignArgs,
-        /// Number of shards (array tasks).
-        #[arg(long, default_value_t = 4)]
-        shards: u64,
-        /// CPUs per array task (threads per shard).
-        #[arg(long, default_value_t = 1)]
-        cpus_per_task: usize,
-        /// Campaign directory on the shared file system (scripts are written there too).
-        #[arg(long, default_value = "out/campaign")]
-        out: PathBuf,
-        /// Wall-clock limit per run, s, passed to every shard.
-        #[arg(long)]
-        max_run_wall_s: Option<f64>,
+        #[command(flatten)]
+        opts: commands::slurm::ClusterOpts,
+        #[command(flatten)]
+        method: crate::commands::subset::MethodArgs,
+    },
+    /// Write PBS Pro batch scripts: a job array running the shards, then a dependent merge and check.
+    Pbs {
+        #[command(flatten)]
+        campaign: CampaignArgs,
+        #[command(flatten)]
+        opts: commands::slurm::ClusterOpts,
+        #[command(flatten)]
+        method: crate::commands::subset::MethodArgs,
     },
     /// Check a campaign directory (or every point of a sweep) against its scenario's requirements.
     Check {
@@ -227,24 +247,12 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
             commands::sweep::sweep(base, &sweep.params)
         }
         Command::Merge { dir } => commands::merge::merge(&dir),
-        Command::Slurm {
-            campaign: c,
-            shards,
-            cpus_per_task,
-            out,
-            max_run_wall_s,
-        } => commands::slurm::slurm(&commands::slurm::SlurmArgs {
-            scenario: c.scenario,
-            dispersions: c.dispersions,
-            runs: c.runs,
-            seed: c.seed,
-            batch_size: c.batch_size,
-            shards,
-            cpus_per_task,
-            out,
-            max_run_wall_s,
-            overrides: c.overrides,
-        }),
+        Command::Slurm { campaign: c, opts, method: m } => {
+            commands::slurm::slurm(&c.cluster(opts, m.cluster_words()?))
+        }
+        Command::Pbs { campaign: c, opts, method: m } => {
+            commands::pbs::pbs(&c.cluster(opts, m.cluster_words()?))
+        }
         Command::Check { dir } => commands::check::check(&dir),
         Command::Report {
             dir,

@@ -4,12 +4,14 @@ mod advice;
 mod failures;
 mod first_use;
 mod output_faults;
+mod pbs_scripts;
 mod progress;
 mod provenance;
 #[cfg(feature = "root-tests")]
 mod root_only;
 mod slurm_scripts;
 mod subset;
+mod subset_shards;
 mod travels;
 
 use crate::scenario::repo;
