@@ -2,7 +2,8 @@
 //!
 //! The exit status of every command is a [`failure::ExitStatus`]: 0 success; 1 the simulation
 //! failed (numerical failure, limits); 2 bad input (unreadable or invalid scenario, bad
-//! arguments); 3 output could not be written; 4 a campaign requirement failed.
+//! arguments; a campaign whose first batch fails in every run for one input reason); 3 output
+//! could not be written; 4 a campaign requirement failed; 5 a campaign finished with failed runs.
 
 /// `println!` that ignores a closed stdout (`canopy ... | head` must not panic).
 macro_rules! say {
