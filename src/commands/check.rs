@@ -13,13 +13,25 @@ pub(crate) fn manifest(dir: &Path) -> Result<Manifest, Failure> {
 }
 
 /// The inputs a campaign ran, from its directory's own copy (wherever the directory is, and
-/// whatever became of the original files).
+/// whatever became of the original files), with the campaign's recorded overrides applied as
+/// it applied them.
 pub(crate) fn stored(dir: &Path, m: &Manifest) -> Result<canopy_campaign::StoredInputs, Failure> {
-    canopy_campaign::read_stored(dir, m).map_err(|e| input(anyhow!(e)))
+    let s = canopy_campaign::read_stored(dir, m).map_err(|e| input(anyhow!(e)))?;
+    let overrides = crate::inputs::recorded_overrides(&m.overrides)?;
+    let (source, dispersions) =
+        canopy_dispersion::apply_overrides(s.source, s.dispersions, &overrides).map_err(input)?;
+    Ok(canopy_campaign::StoredInputs {
+        source,
+        dispersions,
+        scenario_file: s.scenario_file,
+    })
 }
 
 /// `canopy check`.
 pub fn check(dir: &Path) -> Result<(), Failure> {
+    if super::sweep::is_sweep(dir) {
+        return super::sweep::check(dir);
+    }
     let m = manifest(dir)?;
     let inputs = stored(dir, &m)?;
     let loaded = inputs.source.base();

@@ -13,6 +13,9 @@ pub fn report(
     scenario: Option<PathBuf>,
     quiet: bool,
 ) -> Result<(), Failure> {
+    if super::sweep::is_sweep(dir) {
+        return super::sweep::report(dir, out, quiet);
+    }
     let out = out.unwrap_or_else(|| dir.join("report"));
     guard_output(dir, &out)?;
     // each kept column is copied once into a scratch file beside the output and the analyses
@@ -59,7 +62,16 @@ pub fn report(
     if !dir.join("manifest.json").exists() {
         notes.push(format!("{} has no manifest.json (shards not merged yet?): the replay commands work after `{} merge {}`", dir.display(), crate::shell::command_name(), dir.display()));
     }
-    let (requirements, settings) = scenario_for_report(dir, manifest.as_ref(), scenario.as_deref(), &mut notes)?;
+    // requirements, envelopes and target of the scenario as the campaign's overrides left it
+    let overrides =
+        crate::inputs::overrides_of_metadata(table.meta(canopy_summary::provenance::key::OVERRIDES))?;
+    let (requirements, settings) = scenario_for_report(
+        dir,
+        manifest.as_ref(),
+        scenario.as_deref(),
+        &overrides,
+        &mut notes,
+    )?;
     let input_data = canopy_report::Input {
         table: (&table).into(),
         metadata: table.metadata(),
@@ -218,6 +230,7 @@ fn scenario_for_report(
     dir: &Path,
     manifest: Option<&canopy_campaign::Manifest>,
     scenario: Option<&Path>,
+    overrides: &[canopy_dispersion::Override],
     notes: &mut Vec<String>,
 ) -> Result<(Vec<req::Requirement>, canopy_config::ReportSettings), Failure> {
     // the manifest, or (shards not merged yet) a shard's, records the stored copy
@@ -238,7 +251,7 @@ fn scenario_for_report(
     };
     let recorded = manifest.cloned().or_else(shard_manifest);
     if let Some(file) = scenario {
-        let loaded = canopy_config::load_scenario(file).map_err(input)?;
+        let loaded = crate::inputs::load_overridden(file, overrides).map_err(input)?;
         if recorded
             .as_ref()
             .is_none_or(|m| m.scenario_inputs_sha256 != loaded.inputs_sha256())

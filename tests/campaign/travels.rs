@@ -205,7 +205,7 @@ fn a_campaign_whose_copy_of_its_inputs_was_altered_is_refused_by_name() {
         &std::fs::read_to_string(root.join("camp/manifest.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(m["manifest_version"], 3);
+    assert_eq!(m["manifest_version"], 4);
     let stored = m["scenario_inputs"][0]["stored"].as_str().unwrap().to_string();
     assert!(stored.starts_with("inputs/"), "{stored}");
     let path = root.join("camp").join(&stored);

@@ -12,10 +12,11 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The manifest layout this build writes and reads. Version 3 added the campaign's stored
-/// copy of its inputs ([`InputFile::stored`], [`Manifest::dispersions_stored`]); a version-2
-/// campaign, which has no copy, is refused with its version named.
-pub const MANIFEST_VERSION: u32 = 3;
+/// The manifest layout this build writes and reads. Version 3 added the command-line
+/// overrides ([`Manifest::overrides`]); version 4 the campaign's stored copy of its inputs
+/// ([`InputFile::stored`], [`Manifest::dispersions_stored`]). A manifest of an earlier version,
+/// which has no copy to read, is refused with its version named.
+pub const MANIFEST_VERSION: u32 = 4;
 
 /// How a campaign's runs were drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -159,6 +160,10 @@ pub struct Manifest {
     pub dispersions_stored: Option<String>,
     /// The dispersed inputs, in column order.
     pub dispersed_inputs: Vec<DispersedInput>,
+    /// Overrides applied to the scenario and the dispersion file before any draw
+    /// (`--set PATH=VALUE`, the value in JSON), in the order applied.
+    #[serde(default)]
+    pub overrides: Vec<String>,
     /// The build that computed the rows.
     pub build: Build,
     /// The shard this manifest describes, if it is a shard's.
