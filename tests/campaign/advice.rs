@@ -36,7 +36,15 @@ fn vehicle(edit: impl Fn(String) -> String) -> (tempfile::TempDir, std::path::Pa
 fn run(dir: &Path, dispersions: &str, runs: &str) -> Output {
     canopy(dir)
         .args(["run", "--dispersions", dispersions, "-n", runs])
-        .args(["--batch-size", "5", "--threads", "2", "--quiet", "--out", "camp"])
+        .args([
+            "--batch-size",
+            "5",
+            "--threads",
+            "2",
+            "--quiet",
+            "--out",
+            "camp",
+        ])
         .output()
         .unwrap()
 }
@@ -53,7 +61,10 @@ fn a_misspelt_dispersion_path_gets_a_suggestion_whatever_its_apply() {
                 )
         });
         let text = std::fs::read_to_string(dir.join("dispersions.yaml")).unwrap();
-        assert!(text.contains(&format!("drag_scal\n    apply: {apply}")), "{text}");
+        assert!(
+            text.contains(&format!("drag_scal\n    apply: {apply}")),
+            "{text}"
+        );
         let o = run(&dir, "dispersions.yaml", "10");
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{apply}: {err}");
@@ -64,10 +75,18 @@ fn a_misspelt_dispersion_path_gets_a_suggestion_whatever_its_apply() {
         );
         // no advice towards a campaign where every run fails, and nothing was run
         assert!(!err.contains("use `apply: absolute`"), "{apply}: {err}");
-        assert!(!dir.join("camp/summary").exists(), "{apply}: a campaign was started");
+        assert!(
+            !dir.join("camp/summary").exists(),
+            "{apply}: a campaign was started"
+        );
     }
     // a misspelt key above the last gets a suggestion from the keys that are there
-    let (_tmp, dir) = vehicle(|d| d.replace("path: aero.dgb.inflation.fill_constant", "path: aero.dgb.inflaton.fill_constant"));
+    let (_tmp, dir) = vehicle(|d| {
+        d.replace(
+            "path: aero.dgb.inflation.fill_constant",
+            "path: aero.dgb.inflaton.fill_constant",
+        )
+    });
     let err = stderr(&run(&dir, "dispersions.yaml", "10"));
     assert!(
         err.contains("no key `inflaton` under `aero.dgb`; did you mean `inflation`?"),
@@ -98,12 +117,17 @@ fn a_misspelt_scenario_key_gets_a_suggestion() {
         s.replace("stiffness_n_per_m: 20000.0", "stifness_n_per_m: 20000.0"),
     )
     .unwrap();
-    let o = canopy(&dir).args(["validate", "scenario.yaml"]).output().unwrap();
+    let o = canopy(&dir)
+        .args(["validate", "scenario.yaml"])
+        .output()
+        .unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
         err.contains("lines.riser.stifness_n_per_m: unknown field `stifness_n_per_m`")
-            && err.trim_end().ends_with("; did you mean `stiffness_n_per_m`?"),
+            && err
+                .trim_end()
+                .ends_with("; did you mean `stiffness_n_per_m`?"),
         "{err}"
     );
 }
@@ -122,26 +146,39 @@ fn a_first_batch_failing_in_every_run_for_one_input_reason_stops_with_exit_2() {
     assert!(
         err.contains("every run of the first batch (runs ")
             && err.contains("failed for the same reason, so the campaign stopped")
-            && err.contains("invalid dispersed scenario: lines.riser.stiffness_n_per_m: must be > 0, got -"),
+            && err.contains(
+                "invalid dispersed scenario: lines.riser.stiffness_n_per_m: must be > 0, got -"
+            ),
         "{err}"
     );
     // it stopped early: the failed rows it ran are recorded, far fewer than 200
     let parts = std::fs::read_dir(dir.join("camp/summary")).unwrap().count();
     assert!((1..=4).contains(&parts), "{parts} part files");
     let t = canopy_summary::read_summary(&dir.join("camp")).unwrap();
-    let Some(canopy_parquet::Values::Text(errors)) =
-        t.iter().find(|c| c.name == "error").map(|c| c.values.clone())
+    let Some(canopy_parquet::Values::Text(errors)) = t
+        .iter()
+        .find(|c| c.name == "error")
+        .map(|c| c.values.clone())
     else {
         panic!("no error column")
     };
-    assert!(errors.iter().all(|e| e.as_deref().is_some_and(|e| e.contains("stiffness_n_per_m"))));
+    assert!(errors.iter().all(|e| {
+        e.as_deref()
+            .is_some_and(|e| e.contains("stiffness_n_per_m"))
+    }));
 }
 
 #[test]
 fn a_campaign_that_finishes_with_failed_runs_exits_5() {
     let (_tmp, out) = scratch("some-fail");
     let o = canopy(&repo(""))
-        .args(["run", "--dispersions", "tests/data/dispersions-failing.yaml", "-n", "30"])
+        .args([
+            "run",
+            "--dispersions",
+            "tests/data/dispersions-failing.yaml",
+            "-n",
+            "30",
+        ])
         .args(["--batch-size", "10", "--threads", "2", "--quiet", "--out"])
         .arg(&out)
         .output()

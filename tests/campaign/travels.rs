@@ -40,18 +40,37 @@ fn a_moved_campaign_with_its_scenario_edited_checks_replays_and_reports_the_same
     ok(
         &canopy(&home)
             .args(["run", "--dispersions", "dispersions.yaml", "-n", "12"])
-            .args(["--batch-size", "4", "--threads", "2", "--quiet", "--out", "camp"])
+            .args([
+                "--batch-size",
+                "4",
+                "--threads",
+                "2",
+                "--quiet",
+                "--out",
+                "camp",
+            ])
             .output()
             .unwrap(),
         "run",
     );
     let before = verdicts(
-        &ok(&canopy(&home).args(["check", "camp"]).output().unwrap(), "check"),
+        &ok(
+            &canopy(&home).args(["check", "camp"]).output().unwrap(),
+            "check",
+        ),
         "camp",
     );
     ok(
         &canopy(&home)
-            .args(["replay", "camp", "--run", "5", "--quiet", "--out", "replay-before"])
+            .args([
+                "replay",
+                "camp",
+                "--run",
+                "5",
+                "--quiet",
+                "--out",
+                "replay-before",
+            ])
             .output()
             .unwrap(),
         "replay",
@@ -75,7 +94,10 @@ fn a_moved_campaign_with_its_scenario_edited_checks_replays_and_reports_the_same
     let moved = away.join("moved");
     let moved_s = moved.display().to_string();
     let after = verdicts(
-        &ok(&canopy(&root).arg("check").arg(&moved).output().unwrap(), "check moved"),
+        &ok(
+            &canopy(&root).arg("check").arg(&moved).output().unwrap(),
+            "check moved",
+        ),
         &moved_s,
     );
     assert_eq!(before, after, "check differs after the move and the edit");
@@ -96,13 +118,21 @@ fn a_moved_campaign_with_its_scenario_edited_checks_replays_and_reports_the_same
     );
     // the time history, every value bit for bit (its metadata names where its inputs were)
     let history = |d: &Path| {
-        super::bits(&canopy_parquet::read_table(&d.join("history.parquet")).unwrap().columns)
+        super::bits(
+            &canopy_parquet::read_table(&d.join("history.parquet"))
+                .unwrap()
+                .columns,
+        )
     };
     let (h0, h1) = (
         history(&home.join("replay-before")),
         history(&root.join("replay-after")),
     );
-    assert!(h0.len() > 10 && h0[0].1.len() > 100, "a history of {} columns", h0.len());
+    assert!(
+        h0.len() > 10 && h0[0].1.len() > 100,
+        "a history of {} columns",
+        h0.len()
+    );
     assert!(h0 == h1, "the replayed history differs");
     ok(
         &canopy(&root)
@@ -116,8 +146,7 @@ fn a_moved_campaign_with_its_scenario_edited_checks_replays_and_reports_the_same
     );
     let json = |d: &Path| -> serde_json::Value {
         let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap())
-                .unwrap();
+            serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
         // what differs by design: when and from where the report was written
         let h = v["header"].as_object_mut().unwrap();
         for k in ["generated_utc", "campaign_dir"] {
@@ -129,7 +158,10 @@ fn a_moved_campaign_with_its_scenario_edited_checks_replays_and_reports_the_same
             .replace("camp", "DIR");
         serde_json::from_str(&text).unwrap()
     };
-    let (a, b) = (json(&home.join("report-before")), json(&root.join("report-after")));
+    let (a, b) = (
+        json(&home.join("report-before")),
+        json(&root.join("report-after")),
+    );
     assert_eq!(a["requirements"], b["requirements"]);
     assert_eq!(a["requirements"].as_array().unwrap().len(), 3);
     assert_eq!(a, b, "the report's statistics differ");
@@ -150,7 +182,14 @@ fn a_report_against_another_scenario_names_it_a_different_model() {
     }
     ok(
         &canopy(&root)
-            .args(["run", "--dispersions", "dispersions.yaml", "-n", "4", "--quiet"])
+            .args([
+                "run",
+                "--dispersions",
+                "dispersions.yaml",
+                "-n",
+                "4",
+                "--quiet",
+            ])
             .args(["--threads", "2", "--out", "camp"])
             .output()
             .unwrap(),
@@ -179,7 +218,9 @@ fn a_report_against_another_scenario_names_it_a_different_model() {
         "report --scenario edited",
     );
     assert!(
-        other.contains("note: a different model: requirements, envelopes and target from edited.yaml"),
+        other.contains(
+            "note: a different model: requirements, envelopes and target from edited.yaml"
+        ),
         "{other}"
     );
     let md = std::fs::read_to_string(root.join("camp/report/summary.md")).unwrap();
@@ -195,24 +236,36 @@ fn a_campaign_whose_copy_of_its_inputs_was_altered_is_refused_by_name() {
     }
     ok(
         &canopy(&root)
-            .args(["run", "--dispersions", "dispersions.yaml", "-n", "2", "--quiet"])
+            .args([
+                "run",
+                "--dispersions",
+                "dispersions.yaml",
+                "-n",
+                "2",
+                "--quiet",
+            ])
             .args(["--threads", "2", "--out", "camp"])
             .output()
             .unwrap(),
         "run",
     );
-    let m: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(root.join("camp/manifest.json")).unwrap(),
-    )
-    .unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("camp/manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["manifest_version"], 4);
-    let stored = m["scenario_inputs"][0]["stored"].as_str().unwrap().to_string();
+    let stored = m["scenario_inputs"][0]["stored"]
+        .as_str()
+        .unwrap()
+        .to_string();
     assert!(stored.starts_with("inputs/"), "{stored}");
     let path = root.join("camp").join(&stored);
     let mut text = std::fs::read_to_string(&path).unwrap();
     text.push_str("\n# edited\n");
     std::fs::write(&path, text).unwrap();
-    for cmd in [&["check", "camp"][..], &["replay", "camp", "--run", "0"][..]] {
+    for cmd in [
+        &["check", "camp"][..],
+        &["replay", "camp", "--run", "0"][..],
+    ] {
         let o = canopy(&root).args(cmd).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{cmd:?}: {err}");

@@ -36,16 +36,44 @@ fn drop_table(n: usize) -> Vec<TypedColumn> {
             unit: "".into(),
             values: Values::Text(vec![None; n]),
         },
-        f64col("in.parts.lander.mass_kg", "kg", x.iter().map(|i| 900.0 + i).collect()),
-        f64col("touchdown.lander.downrange_m", "m", x.iter().map(|i| 170.0 + 0.5 * i).collect()),
-        f64col("touchdown.lander.crossrange_m", "m", x.iter().map(|i| 1e-15 * i).collect()),
-        f64col("touchdown.lander.speed_mps", "m/s", x.iter().map(|i| 8.0 + 0.01 * i).collect()),
+        f64col(
+            "in.parts.lander.mass_kg",
+            "kg",
+            x.iter().map(|i| 900.0 + i).collect(),
+        ),
+        f64col(
+            "touchdown.lander.downrange_m",
+            "m",
+            x.iter().map(|i| 170.0 + 0.5 * i).collect(),
+        ),
+        f64col(
+            "touchdown.lander.crossrange_m",
+            "m",
+            x.iter().map(|i| 1e-15 * i).collect(),
+        ),
+        f64col(
+            "touchdown.lander.speed_mps",
+            "m/s",
+            x.iter().map(|i| 8.0 + 0.01 * i).collect(),
+        ),
         f64col("touchdown.lander.latitude_deg", "deg", vec![0.0; n]),
-        f64col("touchdown.lander.longitude_deg", "deg", x.iter().map(|i| 1e-5 * i).collect()),
+        f64col(
+            "touchdown.lander.longitude_deg",
+            "deg",
+            x.iter().map(|i| 1e-5 * i).collect(),
+        ),
         f64col("touchdown.lander.time_s", "s", vec![300.0; n]),
-        f64col("recontact.lander.chute.min_clearance_m", "m", x.iter().map(|i| 13.0 + 0.01 * i).collect()),
+        f64col(
+            "recontact.lander.chute.min_clearance_m",
+            "m",
+            x.iter().map(|i| 13.0 + 0.01 * i).collect(),
+        ),
         f64col("recontact.lander.chute.time_s", "s", vec![2.0; n]),
-        f64col("recontact.lander.chute.relative_speed_mps", "m/s", vec![1.0; n]),
+        f64col(
+            "recontact.lander.chute.relative_speed_mps",
+            "m/s",
+            vec![1.0; n],
+        ),
     ]
 }
 
@@ -90,10 +118,14 @@ fn a_round_off_output_is_constant_and_never_correlated() {
     assert!((down.ranking[0].1 - 1.0).abs() < 1e-12);
     // a real spread of the same size is not round-off: it is ranked
     let mut t2 = drop_table(40);
-    if let Some(TypedColumn { values: Values::F64(v), .. }) =
-        t2.iter_mut().find(|c| c.name == cross)
+    if let Some(TypedColumn {
+        values: Values::F64(v),
+        ..
+    }) = t2.iter_mut().find(|c| c.name == cross)
     {
-        v.iter_mut().enumerate().for_each(|(i, x)| *x = 0.1 * i as f64);
+        v.iter_mut()
+            .enumerate()
+            .for_each(|(i, x)| *x = 0.1 * i as f64);
     }
     let r2 = build(&input(&t2, &meta, true)).unwrap();
     assert!(r2.sensitivity.iter().any(|s| s.output == cross));
@@ -119,16 +151,27 @@ fn an_empty_ellipse_table_says_why_and_lengths_are_metres_under_a_kilometre() {
         .unwrap_or_else(|| panic!("no touchdown headline:\n{md}"));
     assert!(headline.contains("downrange mean 179.8 m"), "{headline}");
     assert!(!headline.contains("km"), "{headline}");
-    assert!(md.contains("No covariance ellipse for lander: crossrange is the same"), "{md}");
-    assert!(md.contains("Constant, so not ranked: `touchdown.lander.crossrange_m`"), "{md}");
+    assert!(
+        md.contains("No covariance ellipse for lander: crossrange is the same"),
+        "{md}"
+    );
+    assert!(
+        md.contains("Constant, so not ranked: `touchdown.lander.crossrange_m`"),
+        "{md}"
+    );
     // one clear pair: "the one watched pair", not "all 1 watched pairs"
-    assert!(md.contains("Recontact, the one watched pair: none in 40 runs"), "{md}");
+    assert!(
+        md.contains("Recontact, the one watched pair: none in 40 runs"),
+        "{md}"
+    );
     assert!(!md.contains("all 1 "), "{md}");
     // a flat planet has no latitude/longitude map
     assert!(!dir.join("figures/touchdown-lander-latlon.png").exists());
     assert!(dir.join("figures/touchdown-lander-local.png").exists());
     assert!(
-        md.contains("A flat planet: touchdown points are downrange and crossrange in the ground plane"),
+        md.contains(
+            "A flat planet: touchdown points are downrange and crossrange in the ground plane"
+        ),
         "{md}"
     );
     // the page opens on the verdict card, and provenance is its last section
@@ -136,12 +179,18 @@ fn an_empty_ellipse_table_says_why_and_lengths_are_metres_under_a_kilometre() {
     let body = &html[html.find("<body>").unwrap()..];
     let after_title = &body[body.find("</h1>").unwrap() + 5..];
     assert!(
-        after_title.trim_start().starts_with("<section id=\"verdict\" class=\"verdict\"><h2 id=\"verdict-title\">Verdict</h2>"),
+        after_title.trim_start().starts_with(
+            "<section id=\"verdict\" class=\"verdict\"><h2 id=\"verdict-title\">Verdict</h2>"
+        ),
         "{}",
         &after_title[..200.min(after_title.len())]
     );
     let last_h2 = body.rfind("<h2 ").unwrap();
-    assert!(body[last_h2..].starts_with("<h2 id=\"provenance\">"), "{}", &body[last_h2..last_h2 + 40]);
+    assert!(
+        body[last_h2..].starts_with("<h2 id=\"provenance\">"),
+        "{}",
+        &body[last_h2..last_h2 + 40]
+    );
     // and a round planet keeps it
     let (_tmp2, round) = scratch("round");
     canopy_report::write(&input(&t, &meta, false), &round).unwrap();
@@ -169,8 +218,16 @@ fn a_users_flat_planet_vertical_drop_reports_no_false_correlation() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let rep = canopy().arg("report").arg(&dir).output().unwrap();
     let out = String::from_utf8_lossy(&rep.stdout);
-    assert!(rep.status.success(), "{}", String::from_utf8_lossy(&rep.stderr));
-    assert!(out.lines().count() <= 12, "console summary of {} lines:\n{out}", out.lines().count());
+    assert!(
+        rep.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rep.stderr)
+    );
+    assert!(
+        out.lines().count() <= 12,
+        "console summary of {} lines:\n{out}",
+        out.lines().count()
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("report/report.json")).unwrap())
             .unwrap();
@@ -182,7 +239,10 @@ fn a_users_flat_planet_vertical_drop_reports_no_false_correlation() {
         .map(|s| s["output"].as_str().unwrap())
         .collect();
     assert!(!ranked.contains(&cross), "{ranked:?}");
-    assert!(ranked.contains(&"touchdown.article.downrange_m"), "{ranked:?}");
+    assert!(
+        ranked.contains(&"touchdown.article.downrange_m"),
+        "{ranked:?}"
+    );
     assert!(
         json["constant_outputs"]
             .as_array()
@@ -195,5 +255,8 @@ fn a_users_flat_planet_vertical_drop_reports_no_false_correlation() {
     assert_eq!(json["header"]["flat_planet"], true);
     let md = std::fs::read_to_string(dir.join("report/summary.md")).unwrap();
     assert!(md.contains("- article touchdown:"), "{md}");
-    assert!(!dir.join("report/figures/touchdown-article-latlon.png").exists());
+    assert!(
+        !dir.join("report/figures/touchdown-article-latlon.png")
+            .exists()
+    );
 }

@@ -46,7 +46,12 @@ impl Campaign<'_> {
     pub(crate) fn store_inputs(&self, out: &Path) -> Result<(), CampaignError> {
         let text = &self.source.text;
         let name = self.source.file.display().to_string();
-        store(&self.output, out, &stored_path(&sha256_hex(text), &name), text.as_bytes())?;
+        store(
+            &self.output,
+            out,
+            &stored_path(&sha256_hex(text), &name),
+            text.as_bytes(),
+        )?;
         for (name, file, sha256) in self.source.table_files() {
             let bytes = std::fs::read(&file).map_err(|e| CampaignError::Io {
                 path: file.clone(),
@@ -62,7 +67,12 @@ impl Campaign<'_> {
         }
         if let Some(d) = self.dispersions {
             let name = d.file.display().to_string();
-            store(&self.output, out, &stored_path(&sha256_hex(&d.text), &name), d.text.as_bytes())?;
+            store(
+                &self.output,
+                out,
+                &stored_path(&sha256_hex(&d.text), &name),
+                d.text.as_bytes(),
+            )?;
         }
         Ok(())
     }
@@ -109,9 +119,8 @@ pub fn read_stored(dir: &Path, manifest: &Manifest) -> Result<StoredInputs, Camp
         tables.insert(t.path.clone(), dir.join(&t.stored));
     }
     let scenario_file = dir.join(&scenario.stored);
-    let source = ScenarioSource::with_tables(&text, &scenario_file, tables).map_err(|e| {
-        CampaignError::Settings(format!("the campaign's stored scenario: {e}"))
-    })?;
+    let source = ScenarioSource::with_tables(&text, &scenario_file, tables)
+        .map_err(|e| CampaignError::Settings(format!("the campaign's stored scenario: {e}")))?;
     if source.base().inputs_sha256() != manifest.scenario_inputs_sha256 {
         return Err(missing(&scenario.stored, "scenario inputs"));
     }

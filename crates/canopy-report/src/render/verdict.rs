@@ -91,8 +91,21 @@ fn pattern(members: &[&RequirementResult]) -> String {
     let mut pre = first.len();
     let mut suf = first.len();
     for n in &names[1..] {
-        pre = pre.min(first.bytes().zip(n.bytes()).take_while(|(a, b)| a == b).count());
-        suf = suf.min(first.bytes().rev().zip(n.bytes().rev()).take_while(|(a, b)| a == b).count());
+        pre = pre.min(
+            first
+                .bytes()
+                .zip(n.bytes())
+                .take_while(|(a, b)| a == b)
+                .count(),
+        );
+        suf = suf.min(
+            first
+                .bytes()
+                .rev()
+                .zip(n.bytes().rev())
+                .take_while(|(a, b)| a == b)
+                .count(),
+        );
     }
     // cut the shared start back to just after a boundary, the shared end to just before one
     let head = first[..pre].rfind(boundary).map_or("", |i| &first[..=i]);
@@ -112,7 +125,14 @@ fn pattern(members: &[&RequirementResult]) -> String {
 fn requirement_rows(reqs: &[RequirementResult]) -> Vec<Vec<String>> {
     let mut groups: Vec<(String, Vec<&RequirementResult>)> = Vec::new();
     for q in reqs {
-        let key = format!("{}|{}|{}|{}|{}", family(&q.column), q.statistic, q.op, q.bound, q.unit);
+        let key = format!(
+            "{}|{}|{}|{}|{}",
+            family(&q.column),
+            q.statistic,
+            q.op,
+            q.bound,
+            q.unit
+        );
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, v)) => v.push(q),
             None => groups.push((key, vec![q])),
@@ -130,11 +150,7 @@ fn requirement_rows(reqs: &[RequirementResult]) -> Vec<Vec<String>> {
         }
         let failing: Vec<&&RequirementResult> = members.iter().filter(|q| !q.pass).collect();
         let mut row = requirement_row(tightest);
-        row[0] = format!(
-            "{} ({} columns)",
-            code(&pattern(&members)),
-            members.len()
-        );
+        row[0] = format!("{} ({} columns)", code(&pattern(&members)), members.len());
         row[1] = if failing.is_empty() {
             "pass".into()
         } else {
@@ -152,7 +168,10 @@ fn requirement_rows(reqs: &[RequirementResult]) -> Vec<Vec<String>> {
         let unlisted = others.len().saturating_sub(MAX_FAILING_LISTED);
         if unlisted > 0 {
             rows.push(vec![
-                format!("... {} more failing: [Requirements](#requirements)", unlisted),
+                format!(
+                    "... {} more failing: [Requirements](#requirements)",
+                    unlisted
+                ),
                 String::new(),
                 String::new(),
                 String::new(),
@@ -287,7 +306,10 @@ fn recontact_risk(r: &Report, kind: &str) -> Option<String> {
         pct(p.ci95[1]),
         num(p.contact_speed_mps.p50),
         if others > 0 {
-            format!("; {} more", count(others as u64, "pair recontacts", "pairs recontact"))
+            format!(
+                "; {} more",
+                count(others as u64, "pair recontacts", "pairs recontact")
+            )
         } else {
             String::new()
         }
@@ -302,9 +324,9 @@ fn load_risk(r: &Report) -> Option<String> {
             .filter(|m| m.op == "<=" && m.bound.is_finite() && m.bound != 0.0)
             .map(move |m| (l, m))
     });
-    if let Some((l, m)) = limited.min_by(|a, b| {
-        (a.1.margin / a.1.bound.abs()).total_cmp(&(b.1.margin / b.1.bound.abs()))
-    }) {
+    if let Some((l, m)) = limited
+        .min_by(|a, b| (a.1.margin / a.1.bound.abs()).total_cmp(&(b.1.margin / b.1.bound.abs())))
+    {
         let side = if m.margin >= 0.0 { "below" } else { "OVER" };
         return Some(format!(
             "Worst load against its limit: {} {} {} kN (run {}), {} kN ({}) {side} the {} kN limit; p99 of its peak {} kN.",
@@ -375,7 +397,10 @@ fn box_risk(x: &DeployReport) -> Option<String> {
 fn touchdown_risk(r: &Report) -> Option<String> {
     let t = primary(r)?;
     let speed = format!("impact speed p99 {} m/s", num(t.speed_mps.p99));
-    let scatter = match (t.ellipses_m.iter().find(|e| e.label == "99 %"), &t.no_ellipse) {
+    let scatter = match (
+        t.ellipses_m.iter().find(|e| e.label == "99 %"),
+        &t.no_ellipse,
+    ) {
         (Some(e), _) => format!(
             "99 % ellipse {} x {} (semi-axes)",
             length(e.semi_major),
@@ -440,23 +465,36 @@ mod tests {
             verdict("line.supersonic_riser.peak_n", 170e3, 140e3),
             verdict("line.subsonic_riser.peak_n", 170e3, 90e3),
         ];
-        reqs.extend((1..=6).map(|i| verdict(&format!("line.b_{i}.peak_n"), 85e3, 80e3 + 2e3 * i as f64)));
+        reqs.extend(
+            (1..=6).map(|i| verdict(&format!("line.b_{i}.peak_n"), 85e3, 80e3 + 2e3 * i as f64)),
+        );
         let rows = requirement_rows(&reqs);
         assert_eq!(rows[0][0], "`line.*_riser.peak_n` (2 columns)");
         assert_eq!(rows[0][1], "pass");
-        assert!(rows[0][2].contains("tightest `line.supersonic_riser.peak_n`"), "{:?}", rows[0]);
+        assert!(
+            rows[0][2].contains("tightest `line.supersonic_riser.peak_n`"),
+            "{:?}",
+            rows[0]
+        );
         // bridles 3-6 fail: the row names the tightest (6), then 3 of the others, then a count
         assert_eq!(rows[1][0], "`line.b_*.peak_n` (6 columns)");
         assert_eq!(rows[1][1], "FAIL (4 of 6)");
         assert!(rows[1][2].contains("`line.b_6.peak_n`"), "{:?}", rows[1]);
         assert_eq!(
             rows[2..5].iter().map(|r| r[0].as_str()).collect::<Vec<_>>(),
-            ["`line.b_3.peak_n`", "`line.b_4.peak_n`", "`line.b_5.peak_n`"]
+            [
+                "`line.b_3.peak_n`",
+                "`line.b_4.peak_n`",
+                "`line.b_5.peak_n`"
+            ]
         );
         assert_eq!(rows.len(), 5, "{rows:?}");
         // one more failing than listed is counted
         reqs.push(verdict("line.b_7.peak_n", 85e3, 99e3));
         let rows = requirement_rows(&reqs);
-        assert_eq!(rows.last().unwrap()[0], "... 1 more failing: [Requirements](#requirements)");
+        assert_eq!(
+            rows.last().unwrap()[0],
+            "... 1 more failing: [Requirements](#requirements)"
+        );
     }
 }
