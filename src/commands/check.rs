@@ -13,18 +13,19 @@ pub(crate) fn manifest(dir: &Path) -> Result<Manifest, Failure> {
 }
 
 /// The inputs a campaign ran, from its directory's own copy (wherever the directory is, and
-/// whatever became of the original files), with the campaign's recorded overrides applied as
-/// it applied them.
+/// whatever became of the original files), with the overrides it ran under applied as it
+/// applied them.
 pub(crate) fn stored(dir: &Path, m: &Manifest) -> Result<canopy_campaign::StoredInputs, Failure> {
-    let s = canopy_campaign::read_stored(dir, m).map_err(|e| input(anyhow!(e)))?;
+    let mut inputs = canopy_campaign::read_stored(dir, m).map_err(|e| input(anyhow!(e)))?;
     let overrides = crate::inputs::recorded_overrides(&m.overrides)?;
-    let (source, dispersions) =
-        canopy_dispersion::apply_overrides(s.source, s.dispersions, &overrides).map_err(input)?;
-    Ok(canopy_campaign::StoredInputs {
-        source,
-        dispersions,
-        scenario_file: s.scenario_file,
-    })
+    if !overrides.is_empty() {
+        let (source, dispersions) =
+            canopy_dispersion::apply_overrides(inputs.source, inputs.dispersions, &overrides)
+                .map_err(input)?;
+        inputs.source = source;
+        inputs.dispersions = dispersions;
+    }
+    Ok(inputs)
 }
 
 /// `canopy check`.

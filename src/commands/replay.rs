@@ -29,11 +29,11 @@ pub fn replay(
         )));
     }
     let seed = m.seed;
-    // the campaign's own copy of its inputs, every hash checked against the manifest, and
-    // its overrides applied as it applied them
+    // the campaign's own copy of its inputs, every hash checked against the manifest, and the
+    // overrides it ran under
     let inputs = super::check::stored(dir, &m)?;
-    let (source, disp) = (&inputs.source, inputs.dispersions);
     let overrides = crate::inputs::recorded_overrides(&m.overrides)?;
+    let (source, disp) = (&inputs.source, inputs.dispersions);
     let mut campaign = Campaign::new(source, disp.as_ref(), crate::build_identity::build());
     campaign.set_overrides(&overrides);
     // the campaign's wall-clock limit, if any, so that a run that hit it fails again here

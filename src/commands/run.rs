@@ -31,24 +31,6 @@ pub fn run(a: RunArgs) -> Result<(), Failure> {
     failed_runs_status(&manifest, &a.out)
 }
 
-/// A finished campaign with failed runs exits non-zero (5), so a gate on the exit status
-/// cannot pass on a campaign of failures; the rows and their reasons are all written.
-pub(crate) fn failed_runs_status(
-    manifest: &canopy_campaign::Manifest,
-    out: &std::path::Path,
-) -> Result<(), Failure> {
-    let failed = manifest.counts.failed;
-    if failed == 0 {
-        return Ok(());
-    }
-    Err(crate::failure::runs_failed(anyhow!(
-        "{failed} of {} runs failed (each row has its reason in `error`; `{} report {}` lists them, `replay --run K` reruns one)",
-        manifest.counts.ok + failed,
-        command_name(),
-        shell_word(&out.display().to_string())
-    )))
-}
-
 /// Runs (or resumes) the campaign `a` describes on inputs already loaded and overridden;
 /// `progress` is told after each batch.
 pub(crate) fn execute(
@@ -121,4 +103,22 @@ fn tell(a: &RunArgs, manifest: &canopy_campaign::Manifest) {
             );
         }
     }
+}
+
+/// A finished campaign with failed runs exits non-zero (5), so a gate on the exit status
+/// cannot pass on a campaign of failures; the rows and their reasons are all written.
+pub(crate) fn failed_runs_status(
+    manifest: &canopy_campaign::Manifest,
+    out: &std::path::Path,
+) -> Result<(), Failure> {
+    let failed = manifest.counts.failed;
+    if failed == 0 {
+        return Ok(());
+    }
+    Err(crate::failure::runs_failed(anyhow!(
+        "{failed} of {} runs failed (each row has its reason in `error`; `{} report {}` lists them, `replay --run K` reruns one)",
+        manifest.counts.ok + failed,
+        command_name(),
+        shell_word(&out.display().to_string())
+    )))
 }

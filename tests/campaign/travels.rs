@@ -252,7 +252,7 @@ fn a_campaign_whose_copy_of_its_inputs_was_altered_is_refused_by_name() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("camp/manifest.json")).unwrap())
             .unwrap();
-    assert_eq!(m["manifest_version"], 4);
+    assert_eq!(m["manifest_version"], 3);
     let stored = m["scenario_inputs"][0]["stored"]
         .as_str()
         .unwrap()

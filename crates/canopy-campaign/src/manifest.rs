@@ -12,11 +12,11 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// The manifest layout this build writes and reads. Version 3 added the command-line
-/// overrides ([`Manifest::overrides`]); version 4 the campaign's stored copy of its inputs
-/// ([`InputFile::stored`], [`Manifest::dispersions_stored`]). A manifest of an earlier version,
-/// which has no copy to read, is refused with its version named.
-pub const MANIFEST_VERSION: u32 = 4;
+/// The manifest layout this build writes and reads. Version 3 added the campaign's stored
+/// copy of its inputs ([`InputFile::stored`], [`Manifest::dispersions_stored`]) and the
+/// overrides it ran under ([`Manifest::overrides`]); a version-2 campaign, which has no copy, is
+/// refused with its version named.
+pub const MANIFEST_VERSION: u32 = 3;
 
 /// How a campaign's runs were drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -143,6 +143,17 @@ impl DocPath {
         }
     }
 
+    /// The value at the path (None: a missing final mapping key), or why it cannot be reached.
+    pub fn get<'a>(&self, doc: &'a Value) -> Result<Option<&'a Value>, String> {
+        let parent = self.parent(doc)?;
+        let last = self.segs.last().expect("a parsed path has a segment");
+        match step(parent, last) {
+            Some(v) => Ok(Some(v)),
+            None if matches!((last, parent), (Seg::Key(_), Value::Mapping(_))) => Ok(None),
+            None => Err(self.missing(self.segs.len() - 1, parent)),
+        }
+    }
+
     /// Whether a key the scenario does not set may be set here: the scenario with a number (or
     /// an altitude profile) written at the path must still be a scenario, so that a misspelt
     /// key is refused here, with a suggestion, rather than fail every run of a campaign.
@@ -173,17 +184,6 @@ impl DocPath {
             self.settable(doc, profile)?;
         }
         self.check(doc, apply, profile)
-    }
-
-    /// The value at the path (None: a missing final mapping key), or why it cannot be reached.
-    pub fn get<'a>(&self, doc: &'a Value) -> Result<Option<&'a Value>, String> {
-        let parent = self.parent(doc)?;
-        let last = self.segs.last().expect("a parsed path has a segment");
-        match step(parent, last) {
-            Some(v) => Ok(Some(v)),
-            None if matches!((last, parent), (Seg::Key(_), Value::Mapping(_))) => Ok(None),
-            None => Err(self.missing(self.segs.len() - 1, parent)),
-        }
     }
 
     /// Checks that `apply` of a number (`profile` false) or of an altitude profile mapping

@@ -266,22 +266,6 @@ impl ScenarioSource {
         &self.base
     }
 
-    /// Every table the scenario loaded: (name as the scenario writes it, the file read,
-    /// SHA-256 of its text), sorted by name.
-    pub fn table_files(&self) -> Vec<(String, PathBuf, String)> {
-        let cache = self.csv.0.lock().unwrap_or_else(|p| p.into_inner());
-        let mut out: Vec<(String, PathBuf, String)> = cache
-            .iter()
-            .filter_map(|(n, e)| {
-                e.as_ref()
-                    .ok()
-                    .map(|(p, t)| (n.clone(), p.clone(), t.sha256.clone()))
-            })
-            .collect();
-        out.sort();
-        out
-    }
-
     /// The same scenario file with its document replaced by `document` (the file's document
     /// with command-line overrides applied): the nominal, its guidance reference and the tables
     /// it reads are rebuilt from it, and every dispersed variant is built from it. The file, its
@@ -320,6 +304,22 @@ impl ScenarioSource {
     /// Line and column of `path` in the file, or of its longest prefix that is in it.
     pub fn locate(&self, path: &str) -> Option<(usize, usize)> {
         self.index.locate(path)
+    }
+
+    /// Every table the scenario loaded: (name as the scenario writes it, the file read,
+    /// SHA-256 of its text), sorted by name.
+    pub fn table_files(&self) -> Vec<(String, PathBuf, String)> {
+        let cache = self.csv.0.lock().unwrap_or_else(|p| p.into_inner());
+        let mut out: Vec<(String, PathBuf, String)> = cache
+            .iter()
+            .filter_map(|(n, e)| {
+                e.as_ref()
+                    .ok()
+                    .map(|(p, t)| (n.clone(), p.clone(), t.sha256.clone()))
+            })
+            .collect();
+        out.sort();
+        out
     }
 
     /// Builds and validates the scenario from a modified copy of [`Self::document`]; errors name
