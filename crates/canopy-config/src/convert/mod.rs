@@ -271,7 +271,8 @@ impl ScenarioSource {
     /// it reads are rebuilt from it, and every dispersed variant is built from it. The file, its
     /// text and its hash stay those of the file; errors are located in the file at the field.
     pub fn overridden(&self, document: serde_yaml::Value) -> ConfigResult<Self> {
-        let csv = CsvCache::default();
+        // the tables are read from where this source reads them (a campaign's stored copy)
+        let csv = CsvCache(Mutex::default(), self.csv.1.clone());
         let ctx = Ctx {
             file: &self.file,
             dir: self.file.parent().map(Path::to_path_buf).unwrap_or_default(),
