@@ -72,25 +72,9 @@ pub fn resolve_dispersions(
     };
     // the scenario must exist before its dispersion file is looked for
     canopy_config::read_text(scenario).map_err(input)?;
-    let folder = scenario
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let dirs: Vec<PathBuf> = [
-        folder.join("..").join("dispersions"),
-        folder.join("dispersions"),
-        PathBuf::from("dispersions"),
-    ]
-    .iter()
-    .map(|d| canopy_dispersion::normalize(d))
-    .collect();
-    let found = canopy_dispersion::files_naming(scenario, &dirs);
-    let stem = scenario.file_stem();
-    let same_name: Vec<&PathBuf> = found.iter().filter(|f| f.file_stem() == stem).collect();
-    let chosen = match (same_name.as_slice(), found.as_slice()) {
-        ([one], _) => (*one).clone(),
-        ([], [one]) => one.clone(),
-        _ => {
+    let chosen = match canopy_dispersion::find_for_scenario(scenario) {
+        Ok(chosen) => chosen,
+        Err((dirs, found)) => {
             let looked = dirs
                 .iter()
                 .map(|d| d.display().to_string())

@@ -150,27 +150,9 @@ fn resolve_dispersions(
         ));
     };
     canopy_config::read_text(scenario).map_err(|e| scenario_error(py, &e))?;
-    let folder = scenario
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let dirs: Vec<PathBuf> = [
-        folder.join("..").join("dispersions"),
-        folder.join("dispersions"),
-        PathBuf::from("dispersions"),
-    ]
-    .iter()
-    .map(|d| canopy_dispersion::normalize(d))
-    .collect();
-    let found = canopy_dispersion::files_naming(scenario, &dirs);
-    let same_name: Vec<&PathBuf> = found
-        .iter()
-        .filter(|f| f.file_stem() == scenario.file_stem())
-        .collect();
-    match (same_name.as_slice(), found.as_slice()) {
-        ([one], _) => load(one),
-        ([], [one]) => load(one),
-        _ => Err(campaign_error(format!(
+    match canopy_dispersion::find_for_scenario(scenario) {
+        Ok(one) => load(&one),
+        Err((dirs, found)) => Err(campaign_error(format!(
             "{}: no dispersions= given, and {} dispersion files in {} name it; pass dispersions=FILE",
             scenario.display(),
             found.len(),

@@ -147,6 +147,38 @@ pub fn load_dispersions(path: &Path) -> Result<DispersionFile, ConfigError> {
     Ok(d)
 }
 
+/// Where the dispersion file of a scenario is looked for when none is named: `dispersions/`
+/// beside the scenario's folder, inside it, and in the working directory, in that order.
+pub fn search_dirs(scenario: &Path) -> Vec<PathBuf> {
+    let folder = scenario
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    [
+        folder.join("..").join("dispersions"),
+        folder.join("dispersions"),
+        PathBuf::from("dispersions"),
+    ]
+    .iter()
+    .map(|d| normalize(d))
+    .collect()
+}
+
+/// The dispersion file that names `scenario` in its [`search_dirs`]: the one with the
+/// scenario's own file name when several name it, the only one otherwise. `Err` carries the
+/// directories looked in and every file found (none, or several and none by that name).
+pub fn find_for_scenario(scenario: &Path) -> Result<PathBuf, (Vec<PathBuf>, Vec<PathBuf>)> {
+    let dirs = search_dirs(scenario);
+    let found = files_naming(scenario, &dirs);
+    let stem = scenario.file_stem();
+    let same_name: Vec<&PathBuf> = found.iter().filter(|f| f.file_stem() == stem).collect();
+    match (same_name.as_slice(), found.as_slice()) {
+        ([one], _) => Ok((*one).clone()),
+        ([], [one]) => Ok(one.clone()),
+        _ => Err((dirs, found)),
+    }
+}
+
 /// The dispersion files (`*.yaml`, `*.yml`) in `dirs` whose `scenario:` names `scenario`, each
 /// once, sorted by path; files that are not valid dispersion files are passed over. Two paths
 /// name the same scenario when they resolve to the same file.
