@@ -475,10 +475,23 @@ impl LevelWriter<'_, '_, '_> {
         self.ok += n - f;
         let mut table = campaign.table(&records);
         table.extend(subset_columns(level, &self.inputs.input_names()));
+        self.write_part_file(path, &table, start, end)
+    }
+
+    /// Writes a level's part file for runs `start..end` with the campaign's provenance, through
+    /// the campaign's atomic writer; a failure is kept for the caller and returned as text.
+    pub(super) fn write_part_file(
+        &mut self,
+        path: &Path,
+        table: &[TypedColumn],
+        start: u64,
+        end: u64,
+    ) -> Result<(), String> {
         let mut m = self.meta.to_vec();
         m.push((key::FIRST_RUN.into(), start.to_string()));
         m.push((key::LAST_RUN.into(), (end - 1).to_string()));
-        let written = canopy_parquet::encode_table(&table, &m)
+        let campaign = self.evaluator.campaign;
+        let written = canopy_parquet::encode_table(table, &m)
             .map_err(|message| canopy_parquet::FileError {
                 path: path.to_path_buf(),
                 message,

@@ -7,7 +7,7 @@ use crate::RunRecord;
 use canopy_parquet::{ReadTable, TypedColumn, Values};
 use canopy_subset::{Evaluated, LevelRecord};
 use canopy_summary::columns as col;
-use canopy_summary::provenance::{INFORMATION_KEYS, key, meta_value};
+use canopy_summary::provenance::{INFORMATION_KEYS, meta_value};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -276,23 +276,7 @@ impl LevelWriter<'_, '_, '_> {
         let (f, o) = canopy_summary::parts::status_counts(&table).unwrap_or((0, n));
         self.failed += f;
         self.ok += o;
-        let mut m = self.meta.to_vec();
-        m.push((key::FIRST_RUN.into(), start.to_string()));
-        m.push((key::LAST_RUN.into(), (end - 1).to_string()));
-        let campaign = self.evaluator.campaign;
-        let written = canopy_parquet::encode_table(&table, &m)
-            .map_err(|message| canopy_parquet::FileError {
-                path: path.to_path_buf(),
-                message,
-            })
-            .map_err(CampaignError::from)
-            .and_then(|bytes| Ok(campaign.output.write(self.out, path, &bytes)?));
-        if let Err(e) = written {
-            let text = e.to_string();
-            self.write_error = Some(e);
-            return Err(text);
-        }
-        Ok(())
+        self.write_part_file(path, &table, start, end)
     }
 
     /// The barrier stopped before `level`: refused when some of its shards wrote their files
